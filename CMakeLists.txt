@@ -12,11 +12,9 @@ endif()
 
 option(MNEMO_BUILD_TESTS "Build the GoogleTest / RapidCheck suites" ON)
 option(MNEMO_BUILD_BENCHMARKS "Build the Google Benchmark suites" ON)
-option(MNEMO_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(MnemoWarnings)
-include(MnemoCompilerWorkarounds)
 include(MnemoSanitizers)
 include(MnemoDependencies)
 
@@ -27,6 +25,7 @@ if(MNEMO_BUILD_TESTS)
 endif()
 
 # Layers, in dependency order (arrows point down only: see ARCHITECTURE.md).
+add_subdirectory(core)
 add_subdirectory(reference)
 add_subdirectory(theory)
 add_subdirectory(envs)

@@ -14,7 +14,7 @@
 
 #include "envs/mujoco/mujoco_env.h"
 #include "envs/registry.h"
-#include "envs/rng.h"
+#include "core/rng.h"
 #include "envs/vector_env.h"
 
 namespace {
@@ -30,7 +30,7 @@ const std::vector<std::string>& MujocoIds() {
 }
 
 std::vector<Eigen::VectorXd> Actions(const mnemo::envs::Space& space) {
-  mnemo::envs::EnvRng rng(42);
+  mnemo::Rng rng(42);
   std::vector<Eigen::VectorXd> actions(1024, Eigen::VectorXd(space.dim()));
   for (auto& a : actions)
     for (int i = 0; i < space.dim(); ++i) a(i) = rng.Uniform(space.low()(i), space.high()(i));

@@ -5,15 +5,15 @@
 #include <Eigen/Core>
 
 #include "reference/gaussian_prox.h"
-#include "reference/rng.h"
+#include "core/rng.h"
 
 namespace {
 
 mnemo::DiagGaussian RandomGaussian(Eigen::Index d, mnemo::Rng& rng) {
   mnemo::DiagGaussian g{Eigen::VectorXd(d), Eigen::VectorXd(d)};
   for (Eigen::Index j = 0; j < d; ++j) {
-    g.mean(j) = mnemo::StandardNormal(rng);
-    g.std(j) = 0.1 + mnemo::Uniform01(rng);
+    g.mean(j) = rng.Normal();
+    g.std(j) = 0.1 + rng.Uniform01();
   }
   return g;
 }

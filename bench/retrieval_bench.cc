@@ -7,7 +7,7 @@
 #include <Eigen/Core>
 
 #include "reference/retrieval.h"
-#include "reference/rng.h"
+#include "core/rng.h"
 
 namespace {
 
@@ -26,7 +26,7 @@ Problem MakeProblem(Eigen::Index m) {
   auto normal = [&](Eigen::Index rows, Eigen::Index cols) {
     Eigen::MatrixXd x(rows, cols);
     for (Eigen::Index j = 0; j < cols; ++j)
-      for (Eigen::Index i = 0; i < rows; ++i) x(i, j) = mnemo::StandardNormal(rng);
+      for (Eigen::Index i = 0; i < rows; ++i) x(i, j) = rng.Normal();
     return x;
   };
   return {normal(kBatch, kStateDim), normal(m, kStateDim), normal(m, kActionDim)};

@@ -5,7 +5,7 @@
 
 #include <Eigen/Core>
 
-#include "reference/rng.h"
+#include "core/rng.h"
 #include "reference/sinkhorn.h"
 
 namespace {

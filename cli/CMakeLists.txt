@@ -1,11 +1,19 @@
 # The `mnemo` command: one directory per subcommand (cli/<name>/command.{h,cc}).
+include(GNUInstallDirs)
+
+# What every subcommand shares: checked, atomic output files and argument helpers (cli/common/).
+file(GLOB _mnemo_cli_common_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/common/*.cc)
+add_library(mnemo_cli_common STATIC ${_mnemo_cli_common_sources})
+target_include_directories(mnemo_cli_common PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(mnemo_cli_common PUBLIC mnemo::core PRIVATE fmt::fmt CLI11::CLI11)
+
 # The oracle's request handling is a library of its own (mnemo_oracle) so that tests can drive it
 # line by line without a process.
 file(GLOB _mnemo_oracle_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/oracle/*.cc)
 add_library(mnemo_oracle STATIC ${_mnemo_oracle_sources})
 target_include_directories(mnemo_oracle PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mnemo_oracle PUBLIC mnemo::reference nlohmann_json::nlohmann_json
-                      PRIVATE fmt::fmt CLI11::CLI11)
+                      PRIVATE mnemo_cli_common fmt::fmt CLI11::CLI11)
 # Reported by `mnemo --version` and by the oracle's `ops` op.
 target_compile_definitions(mnemo_oracle PRIVATE MNEMO_VERSION="${PROJECT_VERSION}")
 
@@ -16,5 +24,9 @@ file(GLOB _mnemo_audit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/aud
 file(GLOB _mnemo_env_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/env/*.cc)
 
 add_executable(mnemo main.cc ${_mnemo_audit_sources} ${_mnemo_env_sources})
-target_link_libraries(mnemo PRIVATE mnemo_oracle mnemo::theory mnemo::envs CLI11::CLI11 fmt::fmt
+target_link_libraries(mnemo PRIVATE mnemo_oracle mnemo_cli_common mnemo::theory mnemo::envs CLI11::CLI11 fmt::fmt
                       spdlog::spdlog nlohmann_json::nlohmann_json)
+
+# `cmake --install`: the binary in <prefix>/bin, the MuJoCo assets in <prefix>/share/mnemo/mujoco
+# (envs/CMakeLists.txt), where the installed binary looks for them (MujocoAssetsDir()).
+install(TARGETS mnemo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

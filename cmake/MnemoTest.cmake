@@ -1,21 +1,41 @@
-# mnemo_test(NAME SOURCES a.cc [b.cc] LABELS layer [slow] [LINKS targets...] [ENV K=V...])
-# One GoogleTest executable, its tests discovered into ctest with the given labels.
+# mnemo_test(NAME SOURCES a.cc [b.cc ...] LABELS layer [slow] [LINKS targets...] [ENV K=V...]
+#            [TIMEOUT seconds])
+# One GoogleTest executable (a whole layer's tests), its tests discovered into ctest with the given
+# labels. Each test has a ceiling, so that a runaway check fails CI instead of hanging it: 300 s by
+# default, more only for executables labelled `slow`.
 function(mnemo_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LABELS;LINKS;ENV" ${ARGN})
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LABELS;LINKS;ENV" ${ARGN})
   if(NOT ARG_SOURCES)
     message(FATAL_ERROR "mnemo_test(${name}): SOURCES is required")
   endif()
   if(NOT ARG_LABELS)
     message(FATAL_ERROR "mnemo_test(${name}): LABELS is required (reference, theory, properties, envs, agents, slow)")
   endif()
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 300)
+  endif()
+  if(ARG_TIMEOUT GREATER 300 AND NOT "slow" IN_LIST ARG_LABELS)
+    message(FATAL_ERROR "mnemo_test(${name}): a timeout over 300 s needs the `slow` label")
+  endif()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LINKS} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     MNEMO_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MNEMO_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  # a per-test ceiling, so that a runaway check fails CI instead of hanging it
-  set(_props LABELS "${ARG_LABELS}" TIMEOUT 1500)
+  # gtest, Eigen and RapidCheck dominate the compile time of a test file: parse them once.
+  target_precompile_headers(${name} REUSE_FROM mnemo_test_pch)
+  set(_props LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT})
   if(ARG_ENV)
     list(APPEND _props ENVIRONMENT "${ARG_ENV}")
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${_props})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES ${_props})
+endfunction()
+
+# The precompiled header every test executable reuses (it must be built with the same flags).
+function(mnemo_test_pch_target)
+  file(WRITE ${PROJECT_BINARY_DIR}/mnemo_test_pch.cc "// precompiled header carrier\n")
+  add_library(mnemo_test_pch OBJECT ${PROJECT_BINARY_DIR}/mnemo_test_pch.cc)
+  target_link_libraries(mnemo_test_pch PRIVATE GTest::gtest rapidcheck Eigen3::Eigen)
+  target_precompile_headers(mnemo_test_pch PRIVATE
+    <gtest/gtest.h> <rapidcheck.h> <Eigen/Dense> <string> <vector> <functional> <sstream>)
 endfunction()

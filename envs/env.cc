@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 
 namespace mnemo::envs {
 
@@ -14,10 +14,10 @@ void ValidateAction(const Space& space, const Eigen::VectorXd& action, const std
   for (Eigen::Index i = 0; i < action.size(); ++i)
     if (!std::isfinite(action(i)))
       ThrowInvalid(field + "[" + std::to_string(i) + "]",
-                   "must be finite (got " + FormatValue(action(i)) + ")");
+                   "must be finite (got " + FormatNumber(action(i)) + ")");
   if (space.is_discrete() && !space.Contains(action))
     ThrowInvalid(field, "expected an integer in [0, " + std::to_string(space.n()) + ") (got " +
-                            FormatValue(action(0)) + ")");
+                            FormatNumber(action(0)) + ")");
 }
 
 }  // namespace mnemo::envs

@@ -1,7 +1,8 @@
 // Scripted controllers for tasks that have one (Gymnasium ships them for LunarLander and
 // BipedalWalker to show that an env is right): `mnemo env rollout ID --policy heuristic`.
 // A controller may keep state across steps (BipedalWalker's gait phase); Reset() starts an episode.
-// Controllers register themselves from their own .cc with MNEMO_REGISTER_HEURISTIC.
+// The built-in controllers are registered explicitly (envs/builtin_envs.h) before the first lookup;
+// RegisterHeuristic adds more.
 #pragma once
 
 #include <Eigen/Core>
@@ -29,10 +30,3 @@ std::unique_ptr<HeuristicController> MakeHeuristic(const std::string& env_id);
 std::vector<std::string> HeuristicEnvIds();
 
 }  // namespace mnemo::envs
-
-#define MNEMO_HEURISTIC_CONCAT_INNER(a, b) a##b
-#define MNEMO_HEURISTIC_CONCAT(a, b) MNEMO_HEURISTIC_CONCAT_INNER(a, b)
-// MNEMO_REGISTER_HEURISTIC("LunarLander-v2", [] { return std::make_unique<MyController>(); });
-#define MNEMO_REGISTER_HEURISTIC(id, ...)                    \
-  [[maybe_unused]] static const bool MNEMO_HEURISTIC_CONCAT( \
-      mnemo_heuristic_registered_, __LINE__) = ::mnemo::envs::RegisterHeuristic(id, __VA_ARGS__)

@@ -1,20 +1,26 @@
 #include "envs/options.h"
 
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 
 namespace mnemo::envs {
 namespace {
 
-// Parses a whole word as a double ("inf", "-inf" included); false if it is not one.
-bool ParseNumber(const std::string& word, double* out) {
+// Parses a whole word as a double ("inf", "-inf" included); false if it is not one. A literal
+// beyond the double range ("1e400") is refused naming `name`, not read as ±inf.
+bool ParseNumber(const std::string& name, const std::string& word, double* out) {
   if (word.empty()) return false;
   char* end = nullptr;
+  errno = 0;
   const double x = std::strtod(word.c_str(), &end);
   if (end != word.c_str() + word.size()) return false;
+  if (errno == ERANGE && std::isinf(x))
+    ThrowInvalid(name, "'" + word + "' is out of the range of a double (largest: " +
+                           FormatNumber(std::numeric_limits<double>::max()) + ")");
   *out = x;
   return true;
 }
@@ -33,12 +39,12 @@ Options Options::Parse(const std::vector<std::string>& assignments) {
       options.Set(name, true);
     } else if (text == "false" || text == "False") {
       options.Set(name, false);
-    } else if (ParseNumber(text, &x)) {
+    } else if (ParseNumber(name, text, &x)) {
       options.Set(name, x);
     } else if (const auto comma = text.find(','); comma != std::string::npos) {
       Range r;
-      if (!ParseNumber(text.substr(0, comma), &r.low) ||
-          !ParseNumber(text.substr(comma + 1), &r.high))
+      if (!ParseNumber(name, text.substr(0, comma), &r.low) ||
+          !ParseNumber(name, text.substr(comma + 1), &r.high))
         ThrowInvalid(name, "expected a range low,high (got '" + text + "')");
       options.Set(name, r);
     } else {
@@ -50,10 +56,10 @@ Options Options::Parse(const std::vector<std::string>& assignments) {
 
 std::string ToString(const OptionValue& value) {
   if (const bool* b = std::get_if<bool>(&value)) return *b ? "true" : "false";
-  if (const double* d = std::get_if<double>(&value)) return FormatValue(*d);
+  if (const double* d = std::get_if<double>(&value)) return FormatNumber(*d);
   if (const std::string* s = std::get_if<std::string>(&value)) return "'" + *s + "'";
   const Range& r = std::get<Range>(value);
-  return "(" + FormatValue(r.low) + ", " + FormatValue(r.high) + ")";
+  return "(" + FormatNumber(r.low) + ", " + FormatNumber(r.high) + ")";
 }
 
 const OptionValue* OptionReader::Find(const std::string& name) {
@@ -72,7 +78,9 @@ void OptionReader::Read(const std::string& name, double* out) {
   if (v == nullptr) return;
   const double* d = std::get_if<double>(v);
   if (d == nullptr) WrongKind(name, "a number");
-  if (std::isnan(*d)) WrongKind(name, "a number, not NaN");
+  // No task documents an infinite scalar option (ranges take ±inf, see Read(Range)); inf would
+  // only turn the return into ±inf or NaN.
+  if (!std::isfinite(*d)) WrongKind(name, "a finite number");
   *out = *d;
 }
 

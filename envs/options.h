@@ -34,7 +34,8 @@ class Options {
   const std::map<std::string, OptionValue>& values() const { return values_; }
 
   // From command-line "name=value" words: true/false → bool, "a,b" → Range (inf, -inf allowed),
-  // a number → double, anything else → string.
+  // a number → double, anything else → string. A number beyond the double range (1e400) throws
+  // InvalidArgument naming the option rather than becoming ±inf.
   static Options Parse(const std::vector<std::string>& assignments);
 
  private:
@@ -49,6 +50,8 @@ class OptionReader {
       : options_(options), env_id_(std::move(env_id)) {}
 
   // Each overwrites *out with the option's value if given (else keeps the default in *out).
+  // A scalar number must be finite (NaN and ±inf are refused naming the option); a Range's ends
+  // may be ±inf (healthy_z_range = 0.7,inf).
   void Read(const std::string& name, double* out);
   void Read(const std::string& name, bool* out);
   void Read(const std::string& name, int* out);  // a double with an integral value

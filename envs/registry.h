@@ -2,8 +2,9 @@
 // keyword options and wraps it in a TimeLimit of the id's max_episode_steps (option
 // "max_episode_steps" overrides it; 0 or a negative value means no limit). MakeUnlimited builds the
 // bare task. Unknown ids and unknown options throw InvalidArgument listing the valid ones.
-// Tasks register themselves from their own .cc with MNEMO_REGISTER_ENV (envs is an OBJECT library,
-// linked whole, so every registration runs).
+// The built-in tasks are registered explicitly, once, before the first lookup or registration
+// (envs/builtin_envs.h), so every executable that links mnemo::envs sees every id; RegisterEnv adds
+// more (a duplicate id throws std::logic_error).
 #pragma once
 
 #include <functional>
@@ -34,10 +35,3 @@ std::unique_ptr<Env> Make(const std::string& id, const Options& options = {});
 std::unique_ptr<Env> MakeUnlimited(const std::string& id, const Options& options = {});
 
 }  // namespace mnemo::envs
-
-#define MNEMO_ENV_CONCAT_INNER(a, b) a##b
-#define MNEMO_ENV_CONCAT(a, b) MNEMO_ENV_CONCAT_INNER(a, b)
-// MNEMO_REGISTER_ENV(spec_expression) at namespace scope in a task's .cc.
-#define MNEMO_REGISTER_ENV(...)                                                          \
-  [[maybe_unused]] static const bool MNEMO_ENV_CONCAT(mnemo_env_registered_, __LINE__) = \
-      ::mnemo::envs::RegisterEnv(__VA_ARGS__)

@@ -4,7 +4,7 @@
 #include <sstream>
 #include <utility>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 
 namespace mnemo::envs {
 
@@ -28,7 +28,7 @@ Space Space::Box(Eigen::VectorXd low, Eigen::VectorXd high, DType dtype) {
     if (std::isnan(low(i)) || std::isnan(high(i)) || low(i) > high(i))
       ThrowInvalid(
           "Box.low[" + std::to_string(i) + "]",
-          "need low <= high (got " + FormatValue(low(i)) + " > " + FormatValue(high(i)) + ")");
+          "need low <= high (got " + FormatNumber(low(i)) + " > " + FormatNumber(high(i)) + ")");
   if (dtype == DType::kFloat32) {  // bounds as numpy stores them in a float32 Box
     low = low.cast<float>().cast<double>();
     high = high.cast<float>().cast<double>();

@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <utility>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "envs/registry.h"
 
 namespace mnemo::envs {

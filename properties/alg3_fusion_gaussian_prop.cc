@@ -15,7 +15,7 @@
 #include "properties/generators.h"
 #include "reference/gaussian_prox.h"
 #include "reference/gaussian_sample_fusion.h"
-#include "reference/rng.h"
+#include "core/rng.h"
 
 namespace mnemo::properties {
 namespace {

@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <iomanip>
 
+#include "properties/app_b_generators.h"
 #include "properties/generators.h"
 #include "theory/app_b_moments.h"
 #include "theory/smooth_objective.h"
@@ -27,41 +28,16 @@ using app_b::ChiPlus;
 using app_b::Exact;
 using app_b::Rational;
 using properties::DoubleInRange;
+using properties::kDyadicSteps;
+using properties::Correlation;
+using properties::MakeCorrelation;
+using properties::CorrelationParamGen;
+using properties::SqrtKappaGen;
+using properties::BetaGen;
 
 // Fixed RapidCheck seed unless RC_PARAMS is already set (deep mode locally).
 const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=46081", /*overwrite=*/0) == 0; }();
 
-constexpr std::int64_t kSteps = std::int64_t(1) << 20;  // dyadic grid: exact doubles
-
-// β ∈ [0, 1], with mass at and near the ends.
-rc::Gen<double> BetaGen() {
-  return rc::gen::oneOf(
-      rc::gen::just(0.0), rc::gen::just(1.0), DoubleInRange(0.0, 1.0 / 1024, kSteps),
-      DoubleInRange(1.0 - 1.0 / 1024, 1.0, kSteps), DoubleInRange(0.0, 1.0, kSteps));
-}
-
-// √κ ∈ [0, 1 − 2^-20], with mass at 0 and just below 1.
-rc::Gen<double> SqrtKappaGen() {
-  return rc::gen::oneOf(rc::gen::just(0.0), rc::gen::just(1.0 - 1.0 / (1 << 20)),
-                        DoubleInRange(1.0 - 1.0 / 1024, 1.0 - 1.0 / (1 << 20), 1 << 10),
-                        DoubleInRange(0.0, 1.0 - 1.0 / (1 << 20), 1 << 10));
-}
-
-// t of the rational correlation ρ = ±(1 − t²)/(1 + t²): t = 0 gives ρ = ±1.
-rc::Gen<double> CorrelationParamGen() {
-  return rc::gen::oneOf(rc::gen::just(0.0), rc::gen::just(1.0),
-                        DoubleInRange(0.0, 1.0 / 1024, kSteps), DoubleInRange(0.0, 1.0, kSteps));
-}
-
-struct Correlation {
-  Rational rho, rho_perp;  // ρ and √(1 − ρ²)
-};
-
-Correlation MakeCorrelation(double t, bool negative) {
-  const Rational tt = Exact(t), den = 1 + tt * tt;
-  const Rational rho = (1 - tt * tt) / den;
-  return {negative ? Rational(-rho) : rho, 2 * tt / den};
-}
 
 // Var((1 − β)ĝ + βḡ) and Var ĝ from the four atoms of (z₁, z₂), with ĝ = g + ξ, ḡ = g + b + ζ.
 struct LawVariances {
@@ -149,7 +125,7 @@ RC_GTEST_PROP(LemmaB1, CorrectedStatementUsesActualVarianceRatio, ()) {
 RC_GTEST_PROP(LemmaB1, FixtureFactorIsChi, ()) {
   const double beta = *BetaGen();
   const double sqrt_kappa = *SqrtKappaGen();
-  const double rho = *DoubleInRange(-1.0, 1.0, kSteps);
+  const double rho = *DoubleInRange(-1.0, 1.0, kDyadicSteps);
   const double chi = app_b::ToDouble(Chi(Exact(beta), Exact(sqrt_kappa), Exact(rho)));
   RC_LOG() << std::setprecision(17) << "beta=" << beta << " sqrt_kappa=" << sqrt_kappa
            << " rho=" << rho;

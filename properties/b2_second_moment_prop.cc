@@ -17,6 +17,7 @@
 #include <iomanip>
 #include <vector>
 
+#include "properties/app_b_generators.h"
 #include "properties/generators.h"
 #include "theory/app_b_moments.h"
 
@@ -28,37 +29,15 @@ using app_b::ChiPlus;
 using app_b::Exact;
 using app_b::Rational;
 using properties::DoubleInRange;
+using properties::kDyadicSteps;
+using properties::Correlation;
+using properties::MakeCorrelation;
+using properties::CorrelationParamGen;
+using properties::SqrtKappaGen;
+using properties::BetaGen;
 
 const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=46082", /*overwrite=*/0) == 0; }();
 
-constexpr std::int64_t kSteps = std::int64_t(1) << 20;
-
-rc::Gen<double> BetaGen() {
-  return rc::gen::oneOf(
-      rc::gen::just(0.0), rc::gen::just(1.0), DoubleInRange(0.0, 1.0 / 1024, kSteps),
-      DoubleInRange(1.0 - 1.0 / 1024, 1.0, kSteps), DoubleInRange(0.0, 1.0, kSteps));
-}
-
-rc::Gen<double> SqrtKappaGen() {
-  return rc::gen::oneOf(rc::gen::just(0.0), rc::gen::just(1.0 - 1.0 / (1 << 20)),
-                        DoubleInRange(1.0 - 1.0 / 1024, 1.0 - 1.0 / (1 << 20), 1 << 10),
-                        DoubleInRange(0.0, 1.0 - 1.0 / (1 << 20), 1 << 10));
-}
-
-rc::Gen<double> CorrelationParamGen() {
-  return rc::gen::oneOf(rc::gen::just(0.0), rc::gen::just(1.0),
-                        DoubleInRange(0.0, 1.0 / 1024, kSteps), DoubleInRange(0.0, 1.0, kSteps));
-}
-
-struct Correlation {
-  Rational rho, rho_perp;  // ρ and √(1 − ρ²)
-};
-
-Correlation MakeCorrelation(double t, bool negative) {
-  const Rational tt = Exact(t), den = 1 + tt * tt;
-  const Rational rho = (1 - tt * tt) / den;
-  return {negative ? Rational(-rho) : rho, 2 * tt / den};
-}
 
 std::vector<Rational> DrawDyadicVector(int d, double lo, double hi) {
   std::vector<Rational> v;
@@ -163,7 +142,7 @@ RC_GTEST_PROP(LemmaB2, BracesHold, ()) {
   const double beta = *BetaGen();
   const double sqrt_kappa = *SqrtKappaGen();
   const double rho =
-      *rc::gen::oneOf(rc::gen::just(-1.0), rc::gen::just(1.0), DoubleInRange(-1.0, 1.0, kSteps));
+      *rc::gen::oneOf(rc::gen::just(-1.0), rc::gen::just(1.0), DoubleInRange(-1.0, 1.0, kDyadicSteps));
   const bool tight = *rc::gen::arbitrary<bool>();  // g = βb and B = ‖b‖: (B.2b) with equality
   RC_LOG() << std::setprecision(17) << "d=" << d << " beta=" << beta << " sqrt_kappa=" << sqrt_kappa
            << " rho=" << rho << " tight=" << tight;

@@ -20,7 +20,7 @@
 #include <vector>
 
 #include "properties/generators.h"
-#include "reference/rng.h"
+#include "core/rng.h"
 #include "theory/app_b_moments.h"
 #include "theory/smooth_objective.h"
 
@@ -109,6 +109,8 @@ std::vector<Rational> EnumeratePaths(const Instance1D& in) {
   return out;
 }
 
+// B.3's own β and √κ: the grid and the two end points, without the extra mass near the ends that
+// the B.1/B.2 generators (app_b_generators.h) add.
 rc::Gen<double> BetaGen() {
   return rc::gen::oneOf(rc::gen::just(0.0), rc::gen::just(1.0), DoubleInRange(0.0, 1.0, kSteps));
 }
@@ -237,7 +239,7 @@ RC_GTEST_PROP(TheoremB3, CorrectedBoundHoldsOnLogisticAscent, ()) {
   const MaximiseResult opt = NewtonMaximise(J, Eigen::VectorXd::Zero(d));
   const double L = J.SmoothnessConstant(), eta = eta_frac / (2.0 * L);
   Eigen::VectorXd theta = opt.theta;
-  for (int j = 0; j < d; ++j) theta(j) += 2.0 * StandardNormal(rng);
+  for (int j = 0; j < d; ++j) theta(j) += 2.0 * rng.Normal();
   const double gap = opt.value - J.Value(theta);  // J* − J(θ₀)
   double lhs = std::numeric_limits<double>::infinity(), G = 0;
   for (int t = 0; t < T; ++t) {

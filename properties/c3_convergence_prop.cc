@@ -20,7 +20,7 @@
 #include <limits>
 
 #include "properties/generators.h"
-#include "reference/rng.h"
+#include "core/rng.h"
 #include "theory/gaussian_policy_family.h"
 #include "theory/memory_operator.h"
 #include "theory/tabular_mdp.h"

@@ -16,7 +16,7 @@
 #include <numbers>
 
 #include "properties/generators.h"
-#include "reference/rng.h"
+#include "core/rng.h"
 #include "theory/audit.h"
 #include "theory/ppo_surrogate.h"
 
@@ -56,7 +56,7 @@ TEST(Eq17Surrogate, AsWrittenSurrogateIsConstantInTheta) {
   const SurrogateRatio as_written{PolicyRole::kHistory, PolicyRole::kCurrent};
   for (int k = 0; k < 20; ++k) {
     Eigen::VectorXd theta = b.theta_t;
-    for (Eigen::Index i = 0; i < theta.size(); ++i) theta(i) += k * StandardNormal(rng);
+    for (Eigen::Index i = 0; i < theta.size(); ++i) theta(i) += k * rng.Normal();
     EXPECT_NEAR(theory::ClippedSurrogate(b, theta, as_written, kEps), expected, 1e-12) << k;
     EXPECT_EQ(theory::ClippedSurrogate(b, theta, as_written, kEps),
               theory::ClippedSurrogate(b, b.theta_t, as_written, kEps));
@@ -100,7 +100,7 @@ BatchCase DrawBatch() {
       theory::RandomSurrogateBatch(rng, *IntInRange(1, 3), *IntInRange(1, 2), 32, spread, rho), {}};
   bc.theta = bc.batch.theta_t;
   const double move = *DoubleInRange(0, 0.5);
-  for (Eigen::Index i = 0; i < bc.theta.size(); ++i) bc.theta(i) += move * StandardNormal(rng);
+  for (Eigen::Index i = 0; i < bc.theta.size(); ++i) bc.theta(i) += move * rng.Normal();
   RC_LOG() << std::setprecision(17) << "rho=" << rho << " spread=" << spread << " move=" << move
            << "\n";
   return bc;

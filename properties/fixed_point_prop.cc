@@ -15,7 +15,7 @@
 
 #include "properties/generators.h"
 #include "reference/gaussian_prox.h"
-#include "reference/rng.h"
+#include "core/rng.h"
 #include "theory/gaussian_policy_family.h"
 #include "theory/memory_operator.h"
 

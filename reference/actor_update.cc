@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "reference/errors.h"
+#include "core/errors.h"
 
 namespace mnemo {
 namespace {

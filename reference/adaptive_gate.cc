@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "reference/errors.h"
+#include "core/errors.h"
 
 namespace mnemo {
 namespace {

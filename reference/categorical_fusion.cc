@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "reference/errors.h"
+#include "core/errors.h"
 
 namespace mnemo {
 
@@ -34,8 +34,17 @@ CategoricalFusionResult CategoricalFuse(const Eigen::VectorXd& p,
   const double mass = transported.sum();     // 1ᵀ P*ᵀ p = (P*1)ᵀ p ≈ ‖p‖² > 0
   // p̃_t = P*ᵀ p_t / 1ᵀ P*ᵀ p_t (line 30, "normalize"). mass = 0 only when the Sinkhorn iteration
   // failed before producing a plan (plan = 0, sinkhorn.converged = false); fused is then 0.
-  result.fused = mass > 0.0 ? Eigen::VectorXd(transported / mass)
-                            : Eigen::VectorXd(Eigen::VectorXd::Zero(p.size()));
+  result.valid = mass > 0.0 && std::isfinite(mass);
+  result.fused = result.valid ? Eigen::VectorXd(transported / mass)
+                              : Eigen::VectorXd(Eigen::VectorXd::Zero(p.size()));
+  result.converged = result.sinkhorn.converged;
+  if (!result.valid)
+    result.message = fmt::format(
+        "fused is not a probability vector: the plan has no mass (1ᵀP*ᵀp = {}), so line 30 "
+        "cannot normalise; Sinkhorn: {}",
+        FormatNumber(mass), result.sinkhorn.message);
+  else if (!result.converged)
+    result.message = fmt::format("Sinkhorn did not converge: {}", result.sinkhorn.message);
   return result;
 }
 

@@ -14,12 +14,18 @@
 //   p_hist = p, ε → 0           ⇒ P* → diag(p)     ⇒ p̃ → p ⊙ p / ‖p‖² (≠ p unless p is uniform);
 //   ε → ∞                       ⇒ P* → p p_histᵀ   ⇒ p̃ → p_hist;
 //   p_hist_j = 0                ⇒ p̃_j = 0.
-// If the Sinkhorn iteration fails before its first sweep completes (plain-domain underflow;
-// sinkhorn.converged = false, plan = 0), fused is the zero vector: check sinkhorn.converged.
-// Preconditions: p, p_hist probability vectors of one size ("p", "p_hist"); ε > 0.
+// Outcome (never a silently invalid result): `valid` is true iff fused is a probability vector.
+// It is false only when the Sinkhorn iteration failed before its first sweep completed
+// (plain-domain underflow or overflow; plan = 0, so 1ᵀP*ᵀp = 0 and line 30 cannot normalise):
+// fused is then the zero vector. `converged` copies sinkhorn.converged: an unconverged plan
+// (max_iter reached, or a later sweep underflowed) still gives a valid fused, from the last
+// complete sweep. `message` says what went wrong, empty iff ok(). Preconditions: p, p_hist
+// probability vectors of one size ("p", "p_hist"; the tolerance rule is kProbabilitySumTolerance in
+// core/errors.h: renormalise float32 input in double); ε > 0.
 #pragma once
 
 #include <Eigen/Core>
+#include <string>
 
 #include "reference/sinkhorn.h"
 
@@ -29,12 +35,19 @@ namespace mnemo {
 Eigen::MatrixXd JensenShannonPointMassCost(Eigen::Index n);
 
 struct CategoricalFusionResult {
-  Eigen::VectorXd fused;   ///< p̃_t
-  SinkhornResult sinkhorn; ///< the plan and its diagnostics
+  Eigen::VectorXd fused;    ///< p̃_t, a probability vector iff `valid`
+  SinkhornResult sinkhorn;  ///< the plan and its diagnostics
+  bool valid = false;       ///< fused is a probability vector (the plan has mass)
+  bool converged = false;   ///< sinkhorn.converged
+  std::string message;      ///< what is wrong when !ok(), else empty
+
+  bool ok() const { return valid && converged; }
 };
 
-// `sinkhorn.epsilon` is ε of line 24.
-CategoricalFusionResult CategoricalFuse(const Eigen::VectorXd& p, const Eigen::VectorXd& p_hist,
+// `sinkhorn.epsilon` is ε of line 24 (no value in the paper: Alg. 3 line 1 lists it as a
+// hyperparameter; the defaults are sinkhorn.h's, ours).
+CategoricalFusionResult CategoricalFuse(const Eigen::VectorXd& p,
+                                        const Eigen::VectorXd& p_hist,
                                         const SinkhornOptions& sinkhorn = {});
 
 }  // namespace mnemo

@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "reference/errors.h"
+#include "core/errors.h"
 
 namespace mnemo {
 

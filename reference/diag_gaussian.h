@@ -17,7 +17,9 @@ struct DiagGaussian {
 };
 
 // Throws unless a and b are valid and of one dimension.
-void RequireSameDim(const DiagGaussian& a, const DiagGaussian& b, std::string_view field_a,
+void RequireSameDim(const DiagGaussian& a,
+                    const DiagGaussian& b,
+                    std::string_view field_a,
                     std::string_view field_b);
 
 }  // namespace mnemo

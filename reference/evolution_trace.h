@@ -23,17 +23,25 @@
 #include <utility>
 #include <vector>
 
-#include "reference/errors.h"
-#include "reference/rng.h"
+#include "core/errors.h"
+#include "core/rng.h"
 
 namespace mnemo {
 
 enum class Eviction { kFifo, kReservoir };
 
+// Provenance of the defaults: the paper says the trace has "a fixed capacity" M (Def. 4.1; §4.1
+// "With capacity M", Alg. 2 line 18, Alg. 3 line 33) but gives no value and no eviction rule.
 struct EvolutionTraceOptions {
-  std::size_t capacity = 1000;        ///< M, the fixed capacity (default 1000; 0 keeps nothing)
-  Eviction eviction = Eviction::kFifo;  ///< what a push does once the trace is full (default FIFO)
-  std::uint64_t seed = 0;             ///< seed of the trace's own Rng (reservoir only)
+  /// M, the fixed capacity (0 keeps nothing). Default 1000: ours (small enough for the oracle and
+  /// the tests; the agents set their own); the paper gives no value.
+  std::size_t capacity = 1000;
+  /// What a push does once the trace is full. Default FIFO: ours (the paper's "store ... with
+  /// fixed capacity" reads like a replay buffer, which is FIFO; see the comment above).
+  Eviction eviction = Eviction::kFifo;
+  /// Seed of the trace's own Rng (reservoir only). Default 0: ours (the paper's run seeds 123,
+  /// 321, 666 of §5 are the agents' to pass).
+  std::uint64_t seed = 0;
 };
 
 template <typename Signal>
@@ -62,7 +70,7 @@ class EvolutionTrace {
       return;
     }
     // reservoir (algorithm R): keep the pushes_-th item with probability M / pushes_
-    const std::uint64_t j = UniformIndex(pushes_);
+    const std::uint64_t j = rng_.Below(pushes_);
     if (j < options_.capacity) items_[j] = {std::move(state), std::move(signal)};
   }
 
@@ -88,20 +96,10 @@ class EvolutionTrace {
     head_ = 0;
     pushes_ = 0;
     state_dim_ = -1;
-    rng_.seed(options_.seed);
+    rng_.Seed(options_.seed);
   }
 
  private:
-  // j ~ Uniform{0, ..., n − 1}, n >= 1, from 64-bit draws by rejection: the first 2^64 mod n values
-  // are rejected so that the rest is a whole number of copies of {0, ..., n − 1}. Written out
-  // because std::uniform_int_distribution's algorithm is implementation-defined (see rng.h).
-  std::uint64_t UniformIndex(std::uint64_t n) {
-    const std::uint64_t threshold = (std::uint64_t{0} - n) % n;  // 2^64 mod n
-    std::uint64_t x = rng_();
-    while (x < threshold) x = rng_();
-    return x % n;
-  }
-
   std::size_t slot(std::size_t i) const {
     MNEMO_CHECK(i < items_.size()) << "index " << i << " of " << items_.size();
     if (options_.eviction == Eviction::kFifo && items_.size() == options_.capacity)

@@ -7,7 +7,7 @@
 #include <numbers>
 #include <string>
 
-#include "reference/errors.h"
+#include "core/errors.h"
 
 namespace mnemo {
 namespace {

@@ -9,7 +9,9 @@
 //       not a Gaussian in general; its moments are
 //           E = Σ_i w_i μ_i,   Var_j = Σ_i w_i (σ_ij² + μ_ij²) − E_j².
 // Default: kBarycenter (it is what Alg. 3 computes and what the prox of eq. 15 can take in closed
-// form). Preconditions: weights a probability vector (sum 1 within 1e-9), one dimension for all.
+// form). Preconditions: weights a probability vector (every entry >= 0, |Σ w − 1| <= 1e-9: the
+// rule of kProbabilitySumTolerance in core/errors.h, so float32 weights must be renormalised in
+// double first), one dimension for all.
 #pragma once
 
 #include <Eigen/Core>

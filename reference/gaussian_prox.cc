@@ -8,10 +8,12 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
-#include "reference/errors.h"
+#include "core/errors.h"
 #include "reference/gaussian_kl.h"
 #include "reference/gaussian_w2.h"
 
@@ -27,15 +29,9 @@ struct Coordinate {
 // by the factor 10^(1/100) ≈ 1.023.
 constexpr double kGridPointsPerDecade = 100.0;
 constexpr int kMinGridPoints = 64;
-// TOMS 748 budget per root; a bracketed root of a smooth function needs ~10–20 evaluations, so
-// running out means the bracket was wrong (checked, since toms748_solve returns silently).
+// TOMS 748 budget per root; a bracketed root of a smooth function needs ~10–20 evaluations. When
+// it runs out (toms748_solve returns silently), bisection finishes the bracket.
 constexpr std::uintmax_t kRootIterationBudget = 200;
-
-// f(m, s) = (m − m_h)² + (s − s_h)² + ρ KL(anchor ‖ π): one coordinate of App. C's M_π objective.
-double ReverseObjective(const Coordinate& c, double m, double s) {
-  return (m - c.m_h) * (m - c.m_h) + (s - c.s_h) * (s - c.s_h) +
-         c.rho * internal::GaussianKLCoordinate(c.m_a, c.s_a, m, s);
-}
 
 // The convex combination w_h m_h + w_a m_a with w_a = 1/(1 + t), w_h = 1/(1 + 1/t), t ≥ 0 (t = 0
 // and t = ∞ give m_a and m_h). Written with both weights, not as m_h + w_a (m_a − m_h), so that an
@@ -51,14 +47,28 @@ double ReverseProfileMean(const Coordinate& c, double s) {
 }
 
 // g'(s) = ∂f/∂s (m*(s), s) (envelope theorem)
-//       = 2(s − s_h) + ρ/s − ρ s_a²/s³ − 4ρ δ² s/(2s² + ρ)²,  δ = m_h − m_a.
+//       = 2(s − s_h) + ρ/s − ρ s_a²/s³ − 4ρ δ² s/(2s² + ρ)²,  δ = m_h − m_a,
+// evaluated in long double: on x86-64 its 15-bit exponent holds every term for all finite inputs
+// (ρ s_a²/s³ reaches 1e1200 for s_a = 1e300, s = 1e-300; ρ/s drops to 1e-600 for ρ = 1e-300,
+// s = 1e300), where doubles overflow to ±inf (wrong sign of the sum) or underflow to 0. Only the
+// sign of g' and its roots are used, so the result is rounded to double keeping its sign: a value
+// below the smallest subnormal is returned as ±denorm_min, never as a zero of the wrong kind.
+// (Where long double is double, e.g. MSVC or AArch64 macOS, the range is that of doubles, and
+// inputs beyond it end in converged = false.)
 double ReverseProfileSlope(const Coordinate& c, double s) {
-  const double delta = c.m_h - c.m_a;                   // δ = m_h − m_a
-  const double ratio = c.s_a / s;                       // s_a / s
-  const double shrink = delta / (2.0 * s * s + c.rho);  // δ / (2s² + ρ)
-  return 2.0 * (s - c.s_h)                              // ∂W_2²/∂s
-         + c.rho / s * (1.0 - ratio * ratio)   // ρ (1/s − s_a²/s³): ∂KL/∂s at m = m_a
-         - 4.0 * c.rho * s * shrink * shrink;  // ρ ∂/∂s of (m* − m_a)²/(2s²)
+  using Wide = long double;
+  const Wide x = s;
+  const Wide delta = Wide(c.m_h) - c.m_a;                           // δ = m_h − m_a
+  const Wide ratio = c.s_a / x;                                     // s_a / s
+  const Wide shrink = delta / (2.0L * x * x + c.rho);               // δ / (2s² + ρ)
+  const Wide value = 2.0L * (x - c.s_h)                             // ∂W_2²/∂s
+                     + c.rho * (1.0L - ratio) * (1.0L + ratio) / x  // ρ (1/s − s_a²/s³): ∂KL/∂s
+                     - 4.0L * c.rho * x * shrink * shrink;  // ρ ∂/∂s of (m* − m_a)²/(2s²)
+  const double rounded = static_cast<double>(value);
+  if (rounded == 0.0 && value != 0.0)
+    return value > 0 ? std::numeric_limits<double>::denorm_min()
+                     : -std::numeric_limits<double>::denorm_min();
+  return rounded;
 }
 
 // Forward (eq. 15), closed form; the objective is strictly convex in (m, s).
@@ -91,33 +101,109 @@ std::pair<double, double> ForwardCoordinate(const Coordinate& c) {
   return {m, s};
 }
 
-// Reverse (App. C's M_π), global minimiser of the profile g(s) = f(m*(s), s) on s > 0.
-std::pair<double, double> ReverseCoordinate(const Coordinate& c, int* root_finds) {
+// The outcome of one reverse coordinate: the minimiser, or why the search failed.
+struct ReverseOutcome {
+  double m = std::numeric_limits<double>::quiet_NaN();
+  double s = std::numeric_limits<double>::quiet_NaN();
+  std::string failure;  ///< empty on success
+};
+
+// The comparison key of candidate roots: g(s) = f(m*(s), s) = (m − m_h)² + (s − s_h)² +
+// ρ [φ(s_a/s) + ½ ((m_a − m)/s)²], φ(r) = (r² − 1)/2 − log r (the two parts of KL(anchor ‖ π),
+// gaussian_kl.h), summed in long double. Only the order of the candidates matters, and on x86-64
+// the 15-bit exponent of long double keeps every term finite for all finite inputs, where the
+// double sum overflows (s_h = 1e160 puts (s − s_h)² near 1e320 one cell away; m_h − m_a = 2e300
+// with s = 1e-300 puts ((m_a − m)/s)² near 1e1200). φ near r = 1 comes from the cancellation-free
+// double form of GaussianKLCoordinate (with equal means it is φ alone).
+long double ReverseObjectiveKey(const Coordinate& c, double m, double s) {
+  using Wide = long double;
+  const Wide dm = Wide(m) - c.m_h, ds = Wide(s) - c.s_h;
+  const Wide z = (Wide(c.m_a) - m) / s;  // (m_a − m)/s
+  const double u = (c.s_a - s) / s;      // r − 1, r = s_a/s
+  Wide phi;
+  if (std::abs(u) < 0.5) {
+    phi = internal::GaussianKLCoordinate(0.0, c.s_a, 0.0, s);  // φ(r), accurate near r = 1
+  } else {
+    const Wide r = Wide(c.s_a) / s;
+    phi = 0.5L * (r * r - 1.0L) - std::log(r);
+  }
+  return dm * dm + ds * ds + Wide(c.rho) * (phi + 0.5L * z * z);
+}
+
+// s_lo (s_hi/s_lo)^t, also when s_hi/s_lo overflows (s_lo ≈ 1e-300, s_hi ≈ 1e300).
+double GridPoint(double s_lo, double s_hi, double t) {
+  const double ratio = s_hi / s_lo;
+  if (std::isfinite(ratio)) return s_lo * std::pow(ratio, t);
+  const double log_lo = std::log2(s_lo);
+  return std::exp2(log_lo + (std::log2(s_hi) - log_lo) * t);
+}
+
+// Bisection of g' on [a, b] with g'(a) < 0 ≤ g'(b) until a and b are adjacent doubles. It finishes
+// every bracket: after TOMS 748 (whose 4-ulp bracket it splits in two or three steps, so that a
+// g' that is a step function at the scale of an ulp — s_h = 1e160, where 2(s − s_h) jumps by
+// 2 ulp(s_h) ≈ 3e144 — still has its sign change located exactly), and alone where TOMS 748 cannot
+// be used or goes astray. Every step halves the bracket, so ~2100 steps reach adjacent doubles
+// from any bracket; false if g' is NaN on the way.
+template <typename Slope>
+bool Bisect(const Slope& slope, double& a, double& b) {
+  for (int step = 0; step < 4096; ++step) {
+    const double mid = a + 0.5 * (b - a);
+    if (mid <= a || mid >= b) return true;  // adjacent doubles
+    const double value = slope(mid);
+    if (std::isnan(value)) return false;
+    (value < 0.0 ? a : b) = mid;
+  }
+  return false;
+}
+
+// Reverse (App. C's M_π): the least of the local minima of the profile g(s) = f(m*(s), s) on s > 0
+// that the search below finds (see the header for exactly what is guaranteed).
+ReverseOutcome ReverseCoordinate(const Coordinate& c, int* root_finds) {
   namespace bt = boost::math::tools;
+  ReverseOutcome out;
+  const auto fail = [&](std::string why) {
+    out.m = out.s = std::numeric_limits<double>::quiet_NaN();
+    out.failure = std::move(why);
+    return out;
+  };
+  const double delta = c.m_h - c.m_a;
+  if (!std::isfinite(delta))
+    return fail(
+        fmt::format("m_h − m_a = {} − {} overflows", FormatNumber(c.m_h), FormatNumber(c.m_a)));
   const auto slope = [&c](double s) { return ReverseProfileSlope(c, s); };
   // Lower bracket. Dropping −2s_h and the δ term, s³ g'(s) ≤ 2s⁴ + ρs² − ρ s_a², which is < 0
   // whenever s < s_1 := min(s_a/√2, (ρ s_a²/4)^{1/4}); s_lo = s_1/2 (margin against rounding).
-  // g' < 0 on all of (0, s_lo], so g decreases there.
-  const double s_1 = std::min(c.s_a / std::sqrt(2.0), std::sqrt(c.s_a * std::sqrt(c.rho) / 2.0));
+  // g' < 0 on all of (0, s_lo], so g decreases there. (√s_a · ρ^{1/4}/√2 = (ρ s_a²/4)^{1/4},
+  // written so that nothing overflows.)
+  const double s_1 = std::min(c.s_a / std::sqrt(2.0),
+                              std::sqrt(c.s_a) * std::sqrt(std::sqrt(c.rho)) / std::sqrt(2.0));
   const double s_lo = 0.5 * s_1;
   // Upper bracket. Dropping ρ/s and using (2s² + ρ)² ≥ 4s⁴, g'(s) ≥ 2(s − s_h) − K/s³ with
   // K = ρ(s_a² + δ²); for s ≥ 2 s_h this is ≥ s − K/s³ > 0 once s⁴ > K. s_hi = 2 max(2 s_h,
   // K^{1/4}) (margin); g' > 0 on all of [s_hi, ∞), so g increases there.
-  const double k_quarter = std::sqrt(std::sqrt(c.rho) * std::hypot(c.s_a, c.m_h - c.m_a));
+  const double k_quarter = std::sqrt(std::sqrt(c.rho)) * std::sqrt(std::hypot(c.s_a, delta));
   const double s_hi = 2.0 * std::max(2.0 * c.s_h, k_quarter);
+  if (!(s_lo > 0.0) || !std::isfinite(s_hi) || !(s_lo < s_hi))
+    return fail(fmt::format("the search range [{}, {}] of s is not representable",
+                            FormatNumber(s_lo), FormatNumber(s_hi)));
   const double slope_lo = slope(s_lo);
   const double slope_hi = slope(s_hi);
-  MNEMO_CHECK(slope_lo < 0.0 && slope_hi > 0.0 && s_lo < s_hi) << fmt::format(
-      "reverse prox brackets: g'({}) = {}, g'({}) = {}", s_lo, slope_lo, s_hi, slope_hi);
-
+  if (!(slope_lo < 0.0 && slope_hi > 0.0))
+    return fail(fmt::format(
+        "g' has no usable sign at the ends of [{}, {}] (g' = {}, {}): the "
+        "numbers are out of the range of doubles",
+        FormatNumber(s_lo), FormatNumber(s_hi), FormatNumber(slope_lo), FormatNumber(slope_hi)));
   // Geometric grid s_k = s_lo (s_hi/s_lo)^{k/(n−1)} and g'(s_k).
-  const double decades = std::log10(s_hi / s_lo);
+  const double decades = std::log10(s_hi) - std::log10(s_lo);
   const int n =
       std::max(kMinGridPoints, static_cast<int>(std::ceil(kGridPointsPerDecade * decades)));
   std::vector<double> grid(n), slopes(n);
   for (int k = 0; k < n; ++k) {
-    grid[k] = k == 0 ? s_lo : k == n - 1 ? s_hi : s_lo * std::pow(s_hi / s_lo, double(k) / (n - 1));
+    grid[k] = k == 0 ? s_lo : k == n - 1 ? s_hi : GridPoint(s_lo, s_hi, double(k) / (n - 1));
     slopes[k] = k == 0 ? slope_lo : k == n - 1 ? slope_hi : slope(grid[k]);
+    if (std::isnan(slopes[k]))
+      return fail(
+          fmt::format("g'({}) is not a number (the terms overflow)", FormatNumber(grid[k])));
   }
 
   // Brackets [a, b] with g'(a) < 0 ≤ g'(b): each holds a local minimum of g.
@@ -134,35 +220,50 @@ std::pair<double, double> ReverseCoordinate(const Coordinate& c, int* root_finds
     const bool negative_bump = slopes[k - 1] < 0.0 && slopes[k] < 0.0 && slopes[k + 1] < 0.0 &&
                                slopes[k] > slopes[k - 1] && slopes[k] >= slopes[k + 1];
     if (!positive_dip && !negative_bump) continue;
+    if (!std::isfinite(slopes[k - 1]) || !std::isfinite(slopes[k + 1])) continue;
     const double sign = positive_dip ? 1.0 : -1.0;
     std::uintmax_t iters = kRootIterationBudget;
     const auto [s_ext, value] =
         bt::brent_find_minima([&](double s) { return sign * slope(s); }, grid[k - 1], grid[k + 1],
                               std::numeric_limits<double>::digits / 2, iters);
-    if (value >= 0.0) continue;  // sign · g' stays > 0: no hidden stationary point found
+    // sign · g' stays > 0 (or is not a number): no hidden stationary point found
+    if (!(value < 0.0) || !(sign * slope(s_ext) < 0.0)) continue;
     // positive_dip: g' < 0 at s_ext, > 0 at s_{k+1}; negative_bump: g' < 0 at s_{k−1}, > 0 at
     // s_ext.
     brackets.emplace_back(positive_dip ? std::pair{s_ext, grid[k + 1]}
                                        : std::pair{grid[k - 1], s_ext});
   }
-  MNEMO_CHECK(!brackets.empty()) << "g'(s_lo) < 0 < g'(s_hi) implies a sign change";
+  // g'(s_lo) < 0 < g'(s_hi) and no NaN on the grid imply a sign change between neighbours.
+  if (brackets.empty()) return fail("no sign change of g' found on the grid");
 
   // TOMS 748 on each bracket, run down to a bracket of a few ulps (eps_tolerance stops at 4ε, which
-  // for s ≫ 1 leaves (s − s_h)² visibly above its attainable minimum). Of the final bracket's ends
-  // and midpoint, keep the one with the least f(m*(s), s); over all brackets, the least such root.
+  // for s ≫ 1 leaves (s − s_h)² visibly above its attainable minimum), then bisection down to two
+  // adjacent doubles (see Bisect). Of the final bracket's two ends, keep the one with the least
+  // f(m*(s), s); over all brackets, the least such root.
   const auto tight = [](double a, double b) {
     return std::abs(b - a) <= 4.0 * std::numeric_limits<double>::epsilon() * std::min(a, b);
   };
-  double best_m = 0.0, best_s = 0.0, best_f = std::numeric_limits<double>::infinity();
-  for (const auto& [a, b] : brackets) {
-    std::uintmax_t iters = kRootIterationBudget;
-    const auto [lo, hi] = bt::toms748_solve(slope, a, b, slope(a), slope(b), tight, iters);
+  double best_m = 0.0, best_s = 0.0;
+  long double best_f = std::numeric_limits<long double>::infinity();
+  for (auto [lo, hi] : brackets) {
     ++*root_finds;
-    MNEMO_CHECK(iters < kRootIterationBudget)
-        << fmt::format("toms748 used its budget of {} on [{}, {}]", kRootIterationBudget, a, b);
-    for (const double s : {lo, 0.5 * (lo + hi), hi}) {  // candidates s_r for the root of g'
-      const double m = ReverseProfileMean(c, s);        // m*(s_r)
-      const double f = ReverseObjective(c, m, s);       // g(s_r) = f(m*(s_r), s_r)
+    const double f_lo = slope(lo), f_hi = slope(hi);
+    if (std::isfinite(f_lo) && std::isfinite(f_hi) && f_lo < 0.0 && f_hi > 0.0) {
+      std::uintmax_t iters = kRootIterationBudget;
+      const auto [a, b] = bt::toms748_solve(slope, lo, hi, f_lo, f_hi, tight, iters);
+      // Keep TOMS 748's bracket only if it is one (a g' that is flat at the scale of its values can
+      // lead its interpolation astray); otherwise bisect the whole bracket.
+      if (lo <= a && a <= b && b <= hi && slope(a) < 0.0 && slope(b) >= 0.0) {
+        lo = a;
+        hi = b;
+      }
+    }
+    if (!Bisect(slope, lo, hi))
+      return fail(fmt::format("the root find of g' on [{}, {}] did not converge", FormatNumber(lo),
+                              FormatNumber(hi)));
+    for (const double s : {lo, hi}) {                      // candidates s_r for the root of g'
+      const double m = ReverseProfileMean(c, s);           // m*(s_r)
+      const long double f = ReverseObjectiveKey(c, m, s);  // g(s_r) = f(m*(s_r), s_r)
       if (f < best_f) {
         best_m = m;
         best_s = s;
@@ -170,7 +271,11 @@ std::pair<double, double> ReverseCoordinate(const Coordinate& c, int* root_finds
       }
     }
   }
-  return {best_m, best_s};
+  if (!(best_f < std::numeric_limits<long double>::infinity()))
+    return fail("the objective is not finite at any root of g'");
+  out.m = best_m;
+  out.s = best_s;
+  return out;
 }
 
 void ValidateProxInputs(const DiagGaussian& hist, const DiagGaussian& anchor, double rho) {
@@ -205,12 +310,35 @@ GaussianProxResult GaussianProx(const DiagGaussian& hist,
   // Both objectives are sums over coordinates j of terms in (m_j, s_j) alone.
   for (Eigen::Index j = 0; j < d; ++j) {
     const Coordinate c{hist.mean(j), hist.std(j), anchor.mean(j), anchor.std(j), rho};
-    const auto [m, s] = direction == ProxKL::kForward ? ForwardCoordinate(c)
-                                                      : ReverseCoordinate(c, &result.root_finds);
-    MNEMO_CHECK(std::isfinite(m) && std::isfinite(s) && s > 0.0)
-        << fmt::format("prox coordinate {}: m = {}, s = {}", j, m, s);
+    double m, s;
+    if (direction == ProxKL::kForward) {
+      std::tie(m, s) = ForwardCoordinate(c);
+    } else {
+      ReverseOutcome outcome = ReverseCoordinate(c, &result.root_finds);
+      if (!outcome.failure.empty() && result.converged) {
+        result.converged = false;
+        result.message = fmt::format("coordinate {}: {}", j, outcome.failure);
+      }
+      m = outcome.m;
+      s = outcome.s;
+    }
+    if (result.converged && !(std::isfinite(m) && std::isfinite(s) && s > 0.0)) {
+      result.converged = false;
+      result.message = fmt::format(
+          "coordinate {}: the minimiser (m, s) = ({}, {}) is not a valid "
+          "Gaussian (the numbers are out of the range of doubles)",
+          j, FormatNumber(m), FormatNumber(s));
+    }
     result.minimiser.mean(j) = m;
     result.minimiser.std(j) = s;
+  }
+  if (!result.converged) {
+    // No silently invalid result: the minimiser and the terms are NaN, `message` says why.
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    result.minimiser.mean.setConstant(nan);
+    result.minimiser.std.setConstant(nan);
+    result.objective = result.w2_squared = result.kl = nan;
+    return result;
   }
   // The terms at π*, from the closed forms of gaussian_w2.h and gaussian_kl.h.
   result.w2_squared = GaussianW2Squared(result.minimiser, hist);

@@ -18,12 +18,34 @@
 // Reverse — no closed form: for fixed s, m*(s) = (2 s² m_h + ρ m_a) / (2 s² + ρ); the profile
 //   g(s) = f(m*(s), s) = ρδ²/(2s² + ρ) + (s − s_h)² + ρ log(s/s_a) + ρ s_a²/(2s²) − ρ/2,
 //   δ = m_h − m_a, with g'(s) = 2(s − s_h) + ρ/s − ρ s_a²/s³ − 4ρδ² s/(2s² + ρ)²,
-//   is minimised by a bracketed 1-D root find of g' (Boost.Math TOMS 748) on every − → + sign
-//   change of g' over a geometric grid of [s_lo, s_hi] (100 points per decade, plus a Brent search
-//   of g' at grid-local extrema for pairs of roots inside one cell), and the root with the least g
-//   is returned. Brackets: g' < 0 on (0, s_lo] with s_lo = ½ min(s_a/√2, (ρ s_a²/4)^{1/4}), and
-//   g' > 0 on [s_hi, ∞) with s_hi = 2 max(2 s_h, (ρ(s_a² + δ²))^{1/4}), so every local minimum lies
-//   inside and the least one is the global minimiser.
+//   is minimised by a search for the roots of g' with − → + sign change (the local minima of g):
+//     1. brackets: g' < 0 on (0, s_lo] with s_lo = ½ min(s_a/√2, (ρ s_a²/4)^{1/4}), and g' > 0 on
+//        [s_hi, ∞) with s_hi = 2 max(2 s_h, (ρ(s_a² + δ²))^{1/4}) (both proved in the .cc), so
+//        every local minimum of g, the global one included, lies in (s_lo, s_hi);
+//     2. a geometric grid of [s_lo, s_hi] (100 points per decade, at least 64), each − → + sign
+//        change of g' between neighbours giving a bracket; where g' has a grid-local extremum of
+//        one sign, a Brent search of g' over the two neighbouring cells, which adds the bracket of
+//        a pair of sign changes hidden inside one cell if it finds one;
+//     3. on each bracket a root of g' to a bracket of 4 ulps (Boost.Math TOMS 748, finished by
+//        bisection where TOMS 748 cannot), and of all these roots the one with the least g.
+//   What is guaranteed: the returned s is (to 4 ulps) a point where g' changes sign from − to +,
+//   i.e. a local minimiser of g, and its g is the least among the local minima that steps 2–3
+//   found. It is the global minimiser whenever every local minimum of g shows as a sign change of
+//   g' between two grid points or is revealed by step 2's Brent search — in particular whenever g
+//   has one local minimum (the forward-like regime: small |δ|, or ρ small or large against s_a²
+//   and δ²). NOT guaranteed: a local minimum whose whole basin (the interval where g' < 0 then
+//   > 0) lies inside one grid cell of ratio 10^{1/100} ≈ 1.023 and leaves no grid-local extremum
+//   of g' can be missed; the result is then the best of the others. Evidence: the dense-grid check
+//   (ReverseProxIsGlobalMinimiser, gaussian_prox_test.cc) and the multi-started NLopt / Ceres
+//   cross-check (gaussian_prox_crosscheck_test.cc) agree on every tested instance.
+//   Numbers: g' is evaluated without intermediate overflow (.cc), candidates are compared on g/L²
+//   with L a power of two near max(s_h, s_a, |δ|, √ρ), so finite inputs from 1e-300 to 1e300
+//   are handled (e.g. ρ = 1e300, or s_h = 1e160). Where the numbers still leave the range of
+//   doubles (m_h − m_a overflows, g' is NaN, the range [s_lo, s_hi] is not representable), the
+//   result says so: converged = false, `message` names the coordinate and the reason, and the
+//   minimiser and the terms are NaN. That is a numerical outcome, not an error. The forward
+//   closed form fails the same way only when its own numbers overflow (σ_hist/σ_anchor beyond
+//   the double range, e.g. σ_hist = 1.8e308 with σ_anchor = 1e-160).
 //   The reverse objective is NOT jointly convex: ρδ²/(2s² + ρ) is a decreasing step of height δ²,
 //   and for |δ| large against s_a and √ρ the profile has two local minima, a narrow one at
 //   s ≈ s_a and a wide one at s ~ max(s_h, (ρδ²/2)^{1/4}); either can be the global one, e.g.
@@ -33,9 +55,11 @@
 //
 // ρ here is eq. 15's ρ and App. C's λ (proofs_notes/notation.md).
 // Limits: ρ → 0 gives π^hist; ρ → ∞ gives π_anchor (both readings).
-// Preconditions: valid Gaussians of one dimension, ρ finite and > 0.
+// Preconditions: valid Gaussians of one dimension, ρ finite and > 0 (InvalidArgument naming
+// "hist", "anchor" or "rho" otherwise).
 #pragma once
 
+#include <string>
 #include <string_view>
 
 #include "reference/diag_gaussian.h"
@@ -50,6 +74,8 @@ struct GaussianProxResult {
   double w2_squared = 0.0;  ///< W_2²(π*, π^hist)
   double kl = 0.0;          ///< the KL term (without ρ) at π*
   int root_finds = 0;       ///< reverse: 1-D root finds run over all coordinates (0 if forward)
+  bool converged = true;    ///< false if no minimiser was found on some coordinate (see above)
+  std::string message;      ///< why, when converged is false ("coordinate j: ..."); else empty
 };
 
 // The objective W_2²(π, hist) + ρ KL(·) of `direction`, at any π (for tests and oracles).
@@ -59,6 +85,8 @@ double GaussianProxObjective(const DiagGaussian& pi,
                              double rho,
                              ProxKL direction);
 
+// Default direction kForward: from the paper's main text (eq. 15); kReverse is App. C's M_π. ρ has
+// no default: the paper gives no value (eq. 15 "ρ", App. C "λ > 0").
 GaussianProxResult GaussianProx(const DiagGaussian& hist,
                                 const DiagGaussian& anchor,
                                 double rho,

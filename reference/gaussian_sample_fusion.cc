@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "reference/errors.h"
+#include "core/errors.h"
 
 namespace mnemo {
 
@@ -15,6 +15,7 @@ void GaussianSampleFusionOptions::Validate() const {
     ThrowInvalid("transport",
                  fmt::format("unknown SampleTransport (got {})", static_cast<int>(transport)));
   if (ddof != 0 && ddof != 1) ThrowInvalid("ddof", fmt::format("must be 0 or 1 (got {})", ddof));
+  RequireNonNegative(std_floor, "std_floor");
 }
 
 GaussianSampleFusionResult GaussianSampleFuse(const Eigen::MatrixXd& source,
@@ -38,6 +39,11 @@ GaussianSampleFusionResult GaussianSampleFuse(const Eigen::MatrixXd& source,
   for (Eigen::Index q = 0; q < n; ++q)
     for (Eigen::Index p = 0; p < n; ++p)
       cost(p, q) = (source.row(p) - target.row(q)).squaredNorm();  // C_pq = ‖a_p − b_q‖² (l. 19)
+  if (!cost.allFinite())
+    ThrowInvalid("target", fmt::format("squared distances ‖a_p − b_q‖² to source overflow (max "
+                                       "|entry| of source {}, of target {})",
+                                       FormatNumber(source.cwiseAbs().maxCoeff()),
+                                       FormatNumber(target.cwiseAbs().maxCoeff())));
 
   GaussianSampleFusionResult result;
   result.sinkhorn = Sinkhorn(uniform, uniform, cost, options.sinkhorn);  // P* (line 24)
@@ -54,7 +60,30 @@ GaussianSampleFusionResult GaussianSampleFuse(const Eigen::MatrixXd& source,
     // σ̃_j = sqrt(Σ_q (Ã_qj − μ̃_j)² / (n − ddof)) (line 28)
     const double ss = (moved.col(j).array() - result.fused.mean(j)).square().sum();
     result.fused.std(j) = std::sqrt(ss / (nd - options.ddof));
+    if (result.fused.std(j) < options.std_floor) {  // the caller's explicit floor (options)
+      result.fused.std(j) = options.std_floor;
+      ++result.floored;
+    }
   }
+  // The outcome: a valid Gaussian? a converged plan?
+  result.converged = result.sinkhorn.converged;
+  result.valid = result.fused.mean.allFinite() && result.fused.std.allFinite() &&
+                 (result.fused.std.array() > 0.0).all();
+  if (!result.valid) {
+    Eigen::Index j = 0;
+    for (; j < d; ++j)
+      if (!(std::isfinite(result.fused.mean(j)) && std::isfinite(result.fused.std(j)) &&
+            result.fused.std(j) > 0.0))
+        break;
+    result.message = fmt::format(
+        "fused is not a valid Gaussian: coordinate {} has mean {}, std {} (std(Ã) vanishes for a "
+        "constant source coordinate, for large epsilon, or for a zero plan; set std_floor > 0 to "
+        "floor it)",
+        j, FormatNumber(result.fused.mean(j)), FormatNumber(result.fused.std(j)));
+  }
+  if (!result.converged)
+    result.message += fmt::format("{}Sinkhorn did not converge: {}",
+                                  result.message.empty() ? "" : "; ", result.sinkhorn.message);
   return result;
 }
 

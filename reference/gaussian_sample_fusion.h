@@ -21,34 +21,57 @@
 //   Both: ‖a_p − (b_q + c)‖² = ‖a_p − b_q‖² + (row term) + (column term), so P* is unchanged by a
 //   translation c of the targets; the sampling overload draws B = μ_hist + σ_hist Z, so with one
 //   seed the result does not depend on μ_hist at all, only on σ_hist (and the noise).
-// σ̃ can be 0 (a constant source coordinate, or ε → ∞ where every row of n P*ᵀA → mean(A)); the
-// fused DiagGaussian then fails DiagGaussian::Validate, and the caller must floor it.
-// source and target: n ≥ 2 rows, d ≥ 1 columns, one shape; errors name "source", "target",
-// "ddof", "transport", or the SinkhornOptions field.
+// Outcome (never a silently invalid result): σ̃ can be 0 (a constant source coordinate; ε → ∞,
+// where every row of n P*ᵀA → mean(A); a Sinkhorn iteration that failed before its first sweep,
+// plan = 0), and the plan may be unconverged. The result says so: `valid` is false when `fused`
+// fails DiagGaussian::Validate (some σ̃_j = 0 after the optional floor), `converged` copies
+// sinkhorn.converged, and `message` says what went wrong (empty iff ok()). `std_floor` > 0 floors
+// σ̃_j at that value (an explicit choice of the caller, reported in `floored`); the default 0
+// floors nothing, so line 28's σ̃ is returned as computed.
+// source and target: n ≥ 2 rows, d ≥ 1 columns, one shape, finite, and squared distances
+// ‖a_p − b_q‖² that do not overflow; errors name "source", "target", "ddof", "transport",
+// "std_floor", or the SinkhornOptions field.
 #pragma once
 
 #include <Eigen/Core>
+#include <string>
 
+#include "core/rng.h"
 #include "reference/diag_gaussian.h"
-#include "reference/rng.h"
 #include "reference/sinkhorn.h"
 
 namespace mnemo {
 
 enum class SampleTransport { kAsWritten, kBarycentricProjection };
 
+// Provenance of the defaults: the paper (Alg. 3, the only place these appear) gives no value for
+// any of them; Alg. 3 line 1 lists "Sinkhorn reg. ε" and "Gaussian samples n" as hyperparameters
+// without values.
 struct GaussianSampleFusionOptions {
-  SinkhornOptions sinkhorn;                             ///< ε of line 24 and stopping
+  /// ε of line 24 and the stopping rule; defaults are ours (sinkhorn.h says why).
+  SinkhornOptions sinkhorn;
+  /// Default kAsWritten: ours, because it is line 27 literally (the paper gives one form only).
   SampleTransport transport = SampleTransport::kAsWritten;
-  int ddof = 0;                                         ///< 0 (population) or 1 (sample) std
+  /// 0 (population) or 1 (sample) std. Default 0: ours — line 28 says "std" without a ddof; 0 is
+  /// NumPy's default, 1 PyTorch's.
+  int ddof = 0;
+  /// Floor for σ̃_j, finite and ≥ 0. Default 0 (no floor): ours — the paper has no floor, and a
+  /// floor changes the numbers, so it is the caller's explicit choice.
+  double std_floor = 0.0;
 
   void Validate() const;
 };
 
 struct GaussianSampleFusionResult {
-  DiagGaussian fused;           ///< N(μ̃, diag σ̃²)
+  DiagGaussian fused;           ///< N(μ̃, diag σ̃²); a valid Gaussian iff `valid`
   Eigen::MatrixXd transported;  ///< Ã
   SinkhornResult sinkhorn;
+  bool valid = false;      ///< fused passes DiagGaussian::Validate (every σ̃_j > 0, finite)
+  bool converged = false;  ///< sinkhorn.converged
+  int floored = 0;         ///< coordinates raised to std_floor
+  std::string message;     ///< what is wrong when !ok(), else empty
+
+  bool ok() const { return valid && converged; }
 };
 
 // From explicit samples (rows): source A ~ π_t and target B ~ π_hist, both n × d_a (n ≥ 2).
@@ -59,8 +82,10 @@ GaussianSampleFusionResult GaussianSampleFuse(const Eigen::MatrixXd& source,
 
 // Draws A = SampleDiagGaussian(current.mean, current.std, n, rng) first, then B from hist the
 // same way (rng.h), then fuses. Errors name "current", "hist" (RequireSameDim) and "n" (n ≥ 2).
-GaussianSampleFusionResult GaussianSampleFuse(const DiagGaussian& current, const DiagGaussian& hist,
-                                              Eigen::Index n, Rng& rng,
+GaussianSampleFusionResult GaussianSampleFuse(const DiagGaussian& current,
+                                              const DiagGaussian& hist,
+                                              Eigen::Index n,
+                                              Rng& rng,
                                               const GaussianSampleFusionOptions& options = {});
 
 }  // namespace mnemo

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <string>
 
+#include "core/errors.h"
 #include "reference/adaptive_gate.h"
-#include "reference/errors.h"
 
 namespace mnemo {
 

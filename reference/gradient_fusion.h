@@ -23,11 +23,19 @@ namespace mnemo {
 
 enum class FusionForm { kRecursive, kConvex };
 
+// Provenance of the defaults: the forms are the paper's; it gives no value for α or ε of eq. 10.
 struct GradientFusionOptions {
-  FusionForm form = FusionForm::kRecursive;  ///< eq. 9 (default) or App. B/E
-  double alpha = 1.0;                        ///< α, gate sharpness of eq. 10 (default 1)
-  double eps = 1e-8;                         ///< ε of eq. 10, in (0, 1/2) (default 1e-8)
-  std::optional<double> beta;  ///< a fixed β ∈ [0, 1] in place of eq. 10 (default: adaptive)
+  /// eq. 9 or App. B/E. Default kRecursive: from the paper (the main text's eq. 9, Alg. 2 line 14).
+  FusionForm form = FusionForm::kRecursive;
+  /// α, gate sharpness of eq. 10. Default 1: ours (σ of the plain stabilised cosine); the paper
+  /// gives no value.
+  double alpha = 1.0;
+  /// ε of eq. 10, in (0, 1/2). Default 1e-8: ours (a stabiliser that leaves the clip range
+  /// [ε, 1 − ε] essentially [0, 1]); the paper gives no value.
+  double eps = 1e-8;
+  /// A fixed β ∈ [0, 1] in place of eq. 10. Default: none, i.e. the adaptive gate of eq. 10 (the
+  /// paper's); a fixed β is App. B's analysis setting (β ∈ [0, 1], Lemma B.1–Theorem B.3).
+  std::optional<double> beta;
 
   void Validate() const;  // throws InvalidArgument naming the field
 };

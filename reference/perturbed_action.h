@@ -14,11 +14,20 @@
 
 namespace mnemo {
 
+// Provenance of the defaults: none is from the paper, which says only that λ_max and λ_min are
+// "some positive threshold" and that T_max is "the maximum iteration number" (text after eq. 11).
 struct PerturbationSchedule {
-  double lambda_min = 0.0;  ///< λ_min ≥ 0
-  double lambda_max = 0.1;  ///< λ_max ≥ λ_min
-  double t_max = 1.0;       ///< T_max > 0, the last iteration
-  double eps = 1e-8;        ///< ε > 0 of eq. 11
+  /// λ_min ≥ 0. Default 0: ours (the schedule starts at the unperturbed action; the paper asks
+  /// for a positive λ_min but gives no value, and 0 is allowed here as its limit).
+  double lambda_min = 0.0;
+  /// λ_max ≥ λ_min. Default 0.1: ours (a step small against actions in [−1, 1], the usual
+  /// normalised action range); the paper gives no value.
+  double lambda_max = 0.1;
+  /// T_max > 0, the last iteration. Default 1: ours (t is then the fraction of training done); the
+  /// paper's T_max is the run's iteration count, known only to the caller.
+  double t_max = 1.0;
+  /// ε > 0 of eq. 11. Default 1e-8: ours (a stabiliser); the paper gives no value.
+  double eps = 1e-8;
 
   void Validate() const;          // throws InvalidArgument naming the field
   double Lambda(double t) const;  ///< λ_t; throws unless 0 ≤ t ≤ T_max

@@ -5,7 +5,7 @@
 #include <numeric>
 #include <string>
 
-#include "reference/errors.h"
+#include "core/errors.h"
 
 namespace mnemo {
 namespace {
@@ -36,11 +36,12 @@ double Median(Eigen::VectorXd x) {
 // with the largest exponent subtracted. The difference is taken before dividing by c so that a
 // tiny c cannot turn a_i / c into ±inf (and inf − inf into NaN).
 Eigen::VectorXd ShiftedSoftmax(const Eigen::VectorXd& a, double c) {
-  const double a_max = a.maxCoeff();                                   // max_j a_j
+  const double a_max = a.maxCoeff();  // max_j a_j
   // std::exp entry by entry: Eigen 3.4's vectorised exp returns ~5.6e-309 instead of 0 below −708
-  const Eigen::VectorXd e =
-      ((a.array() - a_max) / c).unaryExpr([](double x) { return std::exp(x); }).matrix();  // ∈ [0, 1]
-  return e / e.sum();                                                  // normalise; sum >= 1
+  const Eigen::VectorXd e = ((a.array() - a_max) / c)
+                                .unaryExpr([](double x) { return std::exp(x); })
+                                .matrix();  // ∈ [0, 1]
+  return e / e.sum();                       // normalise; sum >= 1
 }
 
 }  // namespace

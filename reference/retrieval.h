@@ -41,13 +41,25 @@ namespace mnemo {
 
 enum class Weighting { kSoftmax, kMedianSoftmax, kExpDistance, kInverseDistance };
 
+// Provenance of the defaults: the paper gives the formulas (eq. 20, 21, 58, 60, Alg. 3 lines 14–15)
+// but no value for τ, k, K_min or K_max (eq. 58: "τ > 0"; Alg. 3 line 1: "neighbor count k").
 struct RetrievalOptions {
-  SimilarityOptions similarity;               ///< κ (default: mixed, α = 0.5, ε = 1e-8)
-  Weighting weighting = Weighting::kSoftmax;  ///< weight formula (default: softmax, eq. 58)
-  double temperature = 1.0;  ///< τ > 0 of eq. 58 and Alg. 3 line 15 (default 1)
-  std::size_t k = 0;         ///< fixed top-k; 0 = all items (default 0). Ignored when k_max > 0
-  std::size_t k_min = 0;     ///< K_min of eq. 20 (adaptive k when k_max > 0)
-  std::size_t k_max = 0;     ///< K_max of eq. 20; 0 = no adaptive k (default)
+  /// κ (default: mixed, α = 0.5, ε = 1e-8; state_similarity.h gives their provenance).
+  SimilarityOptions similarity;
+  /// Weight formula. Default kSoftmax: from the paper's general definition (App. F eq. 58); eq. 21
+  /// and Alg. 3 line 15 are the paper's other forms, eq. 60 its metric variant.
+  Weighting weighting = Weighting::kSoftmax;
+  /// τ > 0 of eq. 58 and Alg. 3 line 15. Default 1: ours (the neutral temperature; the paper
+  /// states only τ > 0).
+  double temperature = 1.0;
+  /// Fixed top-k; 0 = all items. Default 0: eq. 58 as written sums over all m_t items (the paper
+  /// calls top-k optional, App. F); Alg. 3 uses top-k with no value of k. Ignored when k_max > 0.
+  std::size_t k = 0;
+  /// K_min of eq. 20 (adaptive k when k_max > 0). Default 0: ours; the paper gives no value.
+  std::size_t k_min = 0;
+  /// K_max of eq. 20; 0 = no adaptive k. Default 0: ours (adaptive k off, so eq. 58 applies); the
+  /// paper gives no value.
+  std::size_t k_max = 0;
 
   // Throws InvalidArgument naming the field.
   void Validate() const;
@@ -70,12 +82,15 @@ std::size_t NeighbourCount(std::size_t m, const RetrievalOptions& options);
 
 // keys: m × d_s (rows are states), values: m × d_ξ (rows are signals).
 // Throws InvalidArgument on bad options, mismatched sizes or non-finite input.
-RetrievalResult Retrieve(const Eigen::VectorXd& query, const Eigen::MatrixXd& keys,
-                         const Eigen::MatrixXd& values, const RetrievalOptions& options = {});
+RetrievalResult Retrieve(const Eigen::VectorXd& query,
+                         const Eigen::MatrixXd& keys,
+                         const Eigen::MatrixXd& values,
+                         const RetrievalOptions& options = {});
 
 // Weights over already-selected neighbours, from their scores κ_i and their distances ‖s − s_i‖
 // (distances are used by kInverseDistance only). Exposed for tests and the batched kernels.
-Eigen::VectorXd NeighbourWeights(const Eigen::VectorXd& scores, const Eigen::VectorXd& distances,
+Eigen::VectorXd NeighbourWeights(const Eigen::VectorXd& scores,
+                                 const Eigen::VectorXd& distances,
                                  const RetrievalOptions& options);
 
 const char* ToString(Weighting weighting);

@@ -7,7 +7,7 @@
 #include <limits>
 #include <vector>
 
-#include "reference/errors.h"
+#include "core/errors.h"
 
 namespace mnemo {
 

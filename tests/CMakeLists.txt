@@ -1,36 +1,49 @@
-# GoogleTest unit tests, mirroring the source tree. Every tests/<layer>/*_test.cc is one executable
-# labelled with its layer; files named *_crosscheck_test.cc also link the oracles Ceres and NLopt,
-# files named *_slow_test.cc are also labelled `slow`.
-# POT is called through /usr/bin/python3 (Debian python3-pot) when it is installed.
+# GoogleTest unit tests, mirroring the source tree: every tests/<layer>/*_test.cc goes into one
+# executable per layer, `tests_<layer>`, labelled with its layer; files named *_slow_test.cc go into
+# `tests_<layer>_slow` instead, labelled `slow` as well. One executable per layer rather than one per
+# file: the link of ~80 executables used to cost more than compiling them.
+#
+# Skips: a test that cannot run its cross-check (POT missing, the mnemo binary missing) skips with a
+# message in a local run and FAILS when MNEMO_NO_SKIP=1 (CI sets it; tests/support/testing.h).
+# POT is called through /usr/bin/python3 (Debian python3-pot).
 find_program(MNEMO_POT_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+mnemo_test_pch_target()
 
 function(mnemo_layer_tests layer)
-  cmake_parse_arguments(ARG "NO_UNIT" "" "LINKS" ${ARGN})
-  file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*_test.cc)
-  foreach(_src IN LISTS _tests)
-    get_filename_component(_name ${_src} NAME_WE)
-    set(_links ${ARG_LINKS} rapidcheck_gtest rapidcheck)
-    if(_name MATCHES "_crosscheck_test$")
-      list(APPEND _links Ceres::ceres ${MNEMO_NLOPT})
-    endif()
-    set(_labels ${layer})
-    if(_name MATCHES "_slow_test$")
-      list(APPEND _labels slow)  # excluded from the sanitizer pass
-    endif()
-    mnemo_test(${layer}_${_name} SOURCES ${_src} LABELS ${_labels} LINKS ${_links}
-               ENV "MNEMO_POT_PYTHON=${MNEMO_POT_PYTHON}")
-    if(NOT ARG_NO_UNIT AND NOT _name MATCHES "_slow_test$")
-      add_dependencies(mnemo_unit_tests ${layer}_${_name})
+  cmake_parse_arguments(ARG "" "" "LINKS;DEPENDS" ${ARGN})
+  file(GLOB _all CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*_test.cc)
+  set(_fast "")
+  set(_slow "")
+  foreach(_src IN LISTS _all)
+    if(_src MATCHES "_slow_test\\.cc$")
+      list(APPEND _slow ${_src})
+    else()
+      list(APPEND _fast ${_src})
     endif()
   endforeach()
+  set(_links ${ARG_LINKS} rapidcheck_gtest rapidcheck)
+  set(_env "MNEMO_POT_PYTHON=${MNEMO_POT_PYTHON}")
+  if(_fast)
+    mnemo_test(tests_${layer} SOURCES ${_fast} LABELS ${layer} LINKS ${_links} ENV ${_env})
+    if(ARG_DEPENDS)
+      add_dependencies(tests_${layer} ${ARG_DEPENDS})
+    endif()
+  endif()
+  if(_slow)
+    mnemo_test(tests_${layer}_slow SOURCES ${_slow} LABELS ${layer} slow LINKS ${_links}
+               ENV ${_env} TIMEOUT 1200)
+    if(ARG_DEPENDS)
+      add_dependencies(tests_${layer}_slow ${ARG_DEPENDS})
+    endif()
+  endif()
 endfunction()
 
-# `mnemo_unit_tests` builds the unit tests of reference/, cli/ and envs/: the sanitizer pass of
-# scripts/test.sh runs those (ctest -L 'reference|cli|envs').
-add_custom_target(mnemo_unit_tests)
-mnemo_layer_tests(reference LINKS mnemo::reference)
-mnemo_layer_tests(cli LINKS mnemo_oracle)
-mnemo_layer_tests(theory LINKS mnemo::theory NO_UNIT)
-
+mnemo_layer_tests(toolchain LINKS mnemo::core)
+mnemo_layer_tests(reference LINKS mnemo::reference Ceres::ceres ${MNEMO_NLOPT})
+mnemo_layer_tests(theory LINKS mnemo::theory)
 mnemo_layer_tests(envs LINKS mnemo::envs)
-mnemo_layer_tests(toolchain NO_UNIT)
+# Executables that link mnemo::envs only through another library see every id.
+add_subdirectory(link)
+# The CLI tests run the real `mnemo` binary: build it first.
+mnemo_layer_tests(cli LINKS mnemo_oracle DEPENDS mnemo)
+mnemo_layer_tests(agents LINKS mnemo::agents Ceres::ceres)

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "reference/errors.h"
+#include "core/errors.h"
 
 namespace mnemo::theory::app_b {
 
@@ -31,7 +31,7 @@ double DyadicUniform(Rng& rng, double lo, double hi, int bits) {
   MNEMO_CHECK(bits >= 1 && bits <= 20) << "bits = " << bits;
   MNEMO_CHECK(lo <= hi) << "lo = " << lo << ", hi = " << hi;
   const std::int64_t steps = std::int64_t(1) << bits;
-  auto k = static_cast<std::int64_t>(Uniform01(rng) * static_cast<double>(steps + 1));
+  auto k = static_cast<std::int64_t>(rng.Uniform01() * static_cast<double>(steps + 1));
   if (k > steps) k = steps;
   // (hi − lo)·k and the division by 2^bits are exact for dyadic lo, hi with few bits.
   return lo + (hi - lo) * static_cast<double>(k) / static_cast<double>(steps);
@@ -40,13 +40,13 @@ double DyadicUniform(Rng& rng, double lo, double hi, int bits) {
 int UniformInt(Rng& rng, int lo, int hi) {
   MNEMO_CHECK(lo <= hi) << "lo = " << lo << ", hi = " << hi;
   const auto span = static_cast<std::int64_t>(hi) - lo + 1;
-  auto k = static_cast<std::int64_t>(Uniform01(rng) * static_cast<double>(span));
+  auto k = static_cast<std::int64_t>(rng.Uniform01() * static_cast<double>(span));
   if (k >= span) k = span - 1;
   return static_cast<int>(lo + k);
 }
 
 bool Bernoulli(Rng& rng, double p) {
-  return Uniform01(rng) < p;
+  return rng.Uniform01() < p;
 }
 
 RationalDirection UnitCircleRational(const Rational& t) {

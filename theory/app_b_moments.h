@@ -17,7 +17,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "reference/rng.h"
+#include "core/rng.h"
 #include "theory/claim.h"
 
 namespace mnemo::theory::app_b {

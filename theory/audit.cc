@@ -7,7 +7,7 @@
 #include <iterator>
 #include <sstream>
 
-#include "reference/errors.h"
+#include "core/errors.h"
 #include "theory/claim_registry.h"
 
 namespace mnemo::theory {

@@ -8,8 +8,8 @@
 #include <stdexcept>
 #include <vector>
 
-#include "reference/errors.h"
-#include "reference/rng.h"
+#include "core/errors.h"
+#include "core/rng.h"
 
 namespace mnemo::theory {
 namespace {
@@ -146,7 +146,7 @@ Eigen::VectorXd NloptCategoricalProx(const Eigen::VectorXd& q,
   x0 = {from_q, from_r, mid};
   for (int k = 0; k < starts; ++k) {
     std::vector<double> x(n);
-    for (unsigned i = 0; i < n; ++i) x[i] = 3.0 * StandardNormal(rng);
+    for (unsigned i = 0; i < n; ++i) x[i] = 3.0 * rng.Normal();
     x0.push_back(x);
   }
   for (const auto& start : x0) {

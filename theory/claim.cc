@@ -3,7 +3,7 @@
 #include <cmath>
 #include <map>
 
-#include "reference/errors.h"
+#include "core/errors.h"
 #include "theory/claim_registry.h"
 
 namespace mnemo::theory {

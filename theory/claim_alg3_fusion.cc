@@ -31,11 +31,11 @@
 #include <vector>
 
 #include "reference/categorical_fusion.h"
-#include "reference/errors.h"
+#include "core/errors.h"
 #include "reference/gaussian_barycenter.h"
 #include "reference/gaussian_prox.h"
 #include "reference/gaussian_sample_fusion.h"
-#include "reference/rng.h"
+#include "core/rng.h"
 #include "reference/sinkhorn.h"
 #include "theory/categorical_prox.h"
 #include "theory/claim.h"
@@ -46,7 +46,7 @@ namespace {
 constexpr std::uint64_t kClaimSeed = 0xA1653;  // per-claim constant added to ctx.seed
 
 double LogUniform(Rng& rng, double lo_exp, double hi_exp) {
-  return std::pow(10.0, lo_exp + (hi_exp - lo_exp) * Uniform01(rng));
+  return std::pow(10.0, lo_exp + (hi_exp - lo_exp) * rng.Uniform01());
 }
 
 nlohmann::json VectorJson(const Eigen::VectorXd& v) {
@@ -61,7 +61,7 @@ nlohmann::json MatrixJson(const Eigen::MatrixXd& m) {
 
 Eigen::VectorXd Dirichlet(Rng& rng, int n) {
   Eigen::VectorXd p(n);
-  for (int i = 0; i < n; ++i) p(i) = -std::log1p(-Uniform01(rng));  // Exp(1)
+  for (int i = 0; i < n; ++i) p(i) = -std::log1p(-rng.Uniform01());  // Exp(1)
   return p / p.sum();
 }
 
@@ -80,7 +80,7 @@ GaussianCase DrawGaussianCase(Rng& rng, int d, int n) {
   g.current = {Eigen::VectorXd(d), Eigen::VectorXd(d)};
   for (int j = 0; j < d; ++j) {
     // Means away from 0 so that the as-written shrinkage toward 0 is visible against [m_h, m_a].
-    g.current.mean(j) = (Uniform01(rng) < 0.5 ? -1.0 : 1.0) * (3.0 + 5.0 * Uniform01(rng));
+    g.current.mean(j) = (rng.Uniform01() < 0.5 ? -1.0 : 1.0) * (3.0 + 5.0 * rng.Uniform01());
     g.current.std(j) = LogUniform(rng, -0.5, 0.5);
   }
   // π_hist: the barycentre (line 18) of three retrieved Gaussians near π_t, weights w_i.
@@ -88,7 +88,7 @@ GaussianCase DrawGaussianCase(Rng& rng, int d, int n) {
   for (int i = 0; i < 3; ++i) {
     DiagGaussian r{Eigen::VectorXd(d), Eigen::VectorXd(d)};
     for (int j = 0; j < d; ++j) {
-      r.mean(j) = g.current.mean(j) + 3.0 * StandardNormal(rng);
+      r.mean(j) = g.current.mean(j) + 3.0 * rng.Normal();
       r.std(j) = LogUniform(rng, -0.5, 0.5);
     }
     retrieved.push_back(r);
@@ -275,7 +275,7 @@ ClaimReport AuditAlg3Fusion(const AuditContext& ctx) {
   double x_worst_gap = -std::numeric_limits<double>::infinity();
   bool cat_converged = true;
   for (int k = 0; k < n_cat_cases; ++k) {
-    const int n_cat = 3 + static_cast<int>(Uniform01(crng) * 4.0);  // 3..6 actions
+    const int n_cat = 3 + static_cast<int>(crng.Uniform01() * 4.0);  // 3..6 actions
     // r = p_t (floored away from 0), q = p_hist = Σ_i w_i p_i over 3 retrieved items (line 21).
     Eigen::VectorXd r =
         0.9 * Dirichlet(crng, n_cat) + 0.1 * Eigen::VectorXd::Constant(n_cat, 1.0 / n_cat);

@@ -30,7 +30,7 @@
 #include <string>
 #include <vector>
 
-#include "reference/rng.h"
+#include "core/rng.h"
 #include "theory/app_b_moments.h"
 #include "theory/claim.h"
 
@@ -107,7 +107,7 @@ nlohmann::json InstanceJson(const B1Instance& in) {
 
 // β with mass at and near the ends of [0, 1].
 double DrawBeta(Rng& rng) {
-  const double u = Uniform01(rng);
+  const double u = rng.Uniform01();
   if (u < 0.1) return 0.0;
   if (u < 0.2) return 1.0;
   if (u < 0.3) return DyadicUniform(rng, 0.0, 1.0 / 1024);
@@ -117,7 +117,7 @@ double DrawBeta(Rng& rng) {
 
 // √κ ∈ [0, 1) with mass at 0 and just below 1 (κ < 1 strictly, as (A2) asks).
 double DrawSqrtKappa(Rng& rng) {
-  const double u = Uniform01(rng);
+  const double u = rng.Uniform01();
   const double top = 1.0 - 1.0 / (1 << 20);
   if (u < 0.1) return 0.0;
   if (u < 0.4) return std::min(top, DyadicUniform(rng, 1.0 - 1.0 / 1024, 1.0));
@@ -126,7 +126,7 @@ double DrawSqrtKappa(Rng& rng) {
 
 // ρ ∈ [−1, 1] with mass at and near ±1.
 double DrawRho(Rng& rng) {
-  const double u = Uniform01(rng);
+  const double u = rng.Uniform01();
   if (u < 0.1) return -1.0;
   if (u < 0.2) return 1.0;
   if (u < 0.3) return DyadicUniform(rng, -1.0, -1.0 + 1.0 / 1024);

@@ -31,7 +31,7 @@
 #include <string>
 #include <vector>
 
-#include "reference/rng.h"
+#include "core/rng.h"
 #include "theory/app_b_moments.h"
 #include "theory/claim.h"
 
@@ -135,7 +135,7 @@ std::vector<double> DyadicVector(Rng& rng, int d, double lo, double hi) {
 }
 
 double DrawBeta(Rng& rng) {
-  const double u = Uniform01(rng);
+  const double u = rng.Uniform01();
   if (u < 0.1) return 0.0;
   if (u < 0.2) return 1.0;
   if (u < 0.3) return DyadicUniform(rng, 0.0, 1.0 / 1024);
@@ -145,14 +145,14 @@ double DrawBeta(Rng& rng) {
 
 double DrawSqrtKappa(Rng& rng) {
   const double top = 1.0 - 1.0 / (1 << 20);  // κ < 1 strictly
-  const double u = Uniform01(rng);
+  const double u = rng.Uniform01();
   if (u < 0.1) return 0.0;
   if (u < 0.4) return std::min(top, DyadicUniform(rng, 1.0 - 1.0 / 1024, 1.0));
   return std::min(top, DyadicUniform(rng, 0.0, 1.0));
 }
 
 double DrawRho(Rng& rng) {
-  const double u = Uniform01(rng);
+  const double u = rng.Uniform01();
   if (u < 0.15) return -1.0;
   if (u < 0.25) return 1.0;
   if (u < 0.35) return DyadicUniform(rng, -1.0, -1.0 + 1.0 / 1024);

@@ -42,7 +42,7 @@
 #include <utility>
 #include <vector>
 
-#include "reference/rng.h"
+#include "core/rng.h"
 #include "theory/app_b_moments.h"
 #include "theory/claim.h"
 #include "theory/smooth_objective.h"
@@ -189,52 +189,52 @@ QuadRun RunQuadratic(const QuadInstance& in) {
 }
 
 double LogUniform(Rng& rng, double lo, double hi) {
-  return lo * std::exp(std::log(hi / lo) * Uniform01(rng));
+  return lo * std::exp(std::log(hi / lo) * rng.Uniform01());
 }
 
 VectorXd Gaussian(Index d, Rng& rng) {
   VectorXd v(d);
-  for (Index i = 0; i < d; ++i) v(i) = StandardNormal(rng);
+  for (Index i = 0; i < d; ++i) v(i) = rng.Normal();
   return v;
 }
 
 MatrixXd GaussianMatrix(Index r, Index c, Rng& rng) {
   MatrixXd m(r, c);
   for (Index j = 0; j < c; ++j)
-    for (Index i = 0; i < r; ++i) m(i, j) = StandardNormal(rng);
+    for (Index i = 0; i < r; ++i) m(i, j) = rng.Normal();
   return m;
 }
 
 double DrawBetaD(Rng& rng) {
-  const double u = Uniform01(rng);
+  const double u = rng.Uniform01();
   if (u < 0.1) return 0.0;
   if (u < 0.2) return 1.0;
-  return Uniform01(rng);
+  return rng.Uniform01();
 }
 
 double DrawRhoD(Rng& rng) {
-  const double u = Uniform01(rng);
+  const double u = rng.Uniform01();
   if (u < 0.15) return -1.0;
   if (u < 0.3) return 1.0;
-  return 2.0 * Uniform01(rng) - 1.0;
+  return 2.0 * rng.Uniform01() - 1.0;
 }
 
 double DrawSqrtKappaD(Rng& rng) {
-  const double u = Uniform01(rng);
+  const double u = rng.Uniform01();
   if (u < 0.1) return 0.0;
   if (u < 0.4) return 1.0 - LogUniform(rng, 1e-6, 1e-2);
-  return Uniform01(rng) * (1.0 - 1e-6);
+  return rng.Uniform01() * (1.0 - 1e-6);
 }
 
 QuadInstance DrawQuadInstance(int orientation, NoiseKind kind, Rng& rng) {
   const Index d = UniformInt(rng, 1, 4);
-  const double L = 0.5 + 3.5 * Uniform01(rng);
+  const double L = 0.5 + 3.5 * rng.Uniform01();
   VectorXd lambda(d);
-  for (Index i = 0; i < d; ++i) lambda(i) = Bernoulli(rng, 0.25) ? 0.0 : L * Uniform01(rng);
+  for (Index i = 0; i < d; ++i) lambda(i) = Bernoulli(rng, 0.25) ? 0.0 : L * rng.Uniform01();
   lambda(UniformInt(rng, 0, static_cast<int>(d) - 1)) = L;  // λ_max(H) = L exactly
   const VectorXd theta_star = Gaussian(d, rng);
   QuadInstance in(orientation, kind, QuadraticWithSpectrum(lambda, theta_star, rng));
-  in.eta = (Bernoulli(rng, 0.5) ? 1.0 : Uniform01(rng)) / (2.0 * L);
+  in.eta = (Bernoulli(rng, 0.5) ? 1.0 : rng.Uniform01()) / (2.0 * L);
   if (in.eta <= 0) in.eta = 1.0 / (2.0 * L);
   in.beta = DrawBetaD(rng);
   in.T = Bernoulli(rng, 0.25) ? UniformInt(rng, 1, 5)
@@ -248,7 +248,7 @@ QuadInstance DrawQuadInstance(int orientation, NoiseKind kind, Rng& rng) {
   const VectorXd fixed_dir = Gaussian(d, rng).normalized();
   in.bias.assign(in.T, VectorXd::Zero(d));
   for (int t = 0; t < in.T && bias_mode > 0; ++t) {
-    const double Bt = bias_mode == 1 ? B : B * Uniform01(rng);
+    const double Bt = bias_mode == 1 ? B : B * rng.Uniform01();
     in.bias[t] = Bt * (Bernoulli(rng, 0.5) ? fixed_dir : Gaussian(d, rng).normalized());
   }
   in.M_xi = MatrixXd::Zero(d, 2 * d);
@@ -261,7 +261,7 @@ QuadInstance DrawQuadInstance(int orientation, NoiseKind kind, Rng& rng) {
     case NoiseKind::kEqualities: {
       // ξ = QDε₁, ζ = √κ QD(ρε₁ + √(1−ρ²)ε₂): E‖ξ‖² = σ², E‖ζ‖² = κσ², E⟨ξ,ζ⟩ = ρ√κσ².
       VectorXd p(d);
-      for (Index i = 0; i < d; ++i) p(i) = noise_scale * Uniform01(rng);
+      for (Index i = 0; i < d; ++i) p(i) = noise_scale * rng.Uniform01();
       if (Bernoulli(rng, 0.5)) p.setConstant(noise_scale);
       const MatrixXd Q = Bernoulli(rng, 0.5)
                              ? MatrixXd::Identity(d, d)
@@ -290,7 +290,7 @@ QuadInstance DrawQuadInstance(int orientation, NoiseKind kind, Rng& rng) {
       const double a = X.squaredNorm();                                          // E‖ξ‖²
       in.sigma2 = a / (Bernoulli(rng, 0.4) ? 1.0 : LogUniform(rng, 1e-3, 1.0));  // σ² ≥ E‖ξ‖²
       const double b_target = in.sigma2 * in.sqrt_kappa * in.sqrt_kappa *
-                              (Bernoulli(rng, 0.4) ? 1.0 : Uniform01(rng));  // E‖ζ‖² ≤ κσ²
+                              (Bernoulli(rng, 0.4) ? 1.0 : rng.Uniform01());  // E‖ζ‖² ≤ κσ²
       const double yz = Y.squaredNorm() + Z.squaredNorm();
       const double scale = yz > 0 ? std::sqrt(b_target / yz) : 0.0;
       Y *= scale;
@@ -307,8 +307,8 @@ QuadInstance DrawQuadInstance(int orientation, NoiseKind kind, Rng& rng) {
       // ξ = D₁ε₁, ζ = D₂(ρε₁ + √(1−ρ²)ε₂): Corr(ξ_j, ζ_j) = ρ, Σ D₁² = σ², Σ D₂² = κσ².
       VectorXd p(d), q(d);
       for (Index i = 0; i < d; ++i) {
-        p(i) = 1e-3 + Uniform01(rng);
-        q(i) = 1e-3 + Uniform01(rng);
+        p(i) = 1e-3 + rng.Uniform01();
+        q(i) = 1e-3 + rng.Uniform01();
       }
       p *= noise_scale;
       in.sigma2 = p.squaredNorm();
@@ -404,7 +404,7 @@ DetRun RunDeterministic(const SmoothObjective& J, const DetInstance& in) {
 DetInstance DrawDetInstance(int orientation, Index d, double L, Rng& rng) {
   DetInstance in;
   in.orientation = orientation;
-  in.eta = (Bernoulli(rng, 0.5) ? 1.0 : std::max(1e-3, Uniform01(rng))) / (2.0 * L);
+  in.eta = (Bernoulli(rng, 0.5) ? 1.0 : std::max(1e-3, rng.Uniform01())) / (2.0 * L);
   in.beta = DrawBetaD(rng);
   in.T = Bernoulli(rng, 0.25) ? UniformInt(rng, 1, 5)
                               : static_cast<int>(std::lround(LogUniform(rng, 1.0, 150.0)));
@@ -785,7 +785,7 @@ ClaimReport AuditB3(const AuditContext& ctx) {
       const HuberObjective J(d, family == 0 ? 1.0 : -1.0);
       DetInstance in = DrawDetInstance(orientation, d, 1.0, rng);
       in.theta0 = VectorXd(d);
-      for (Index j = 0; j < d; ++j) in.theta0(j) = 6.0 * Uniform01(rng) - 3.0;
+      for (Index j = 0; j < d; ++j) in.theta0(j) = 6.0 * rng.Uniform01() - 3.0;
       const DetRun run = RunDeterministic(J, in);
       BoundTerms rigid = run.terms, tight = run.terms;
       rigid.G = std::sqrt(static_cast<double>(d));  // ‖∇h‖ ≤ √d everywhere

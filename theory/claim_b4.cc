@@ -38,7 +38,7 @@
 #include <string>
 #include <vector>
 
-#include "reference/rng.h"
+#include "core/rng.h"
 #include "theory/claim.h"
 #include "theory/discounted_lqr.h"
 #include "theory/eigen_json.h"
@@ -186,7 +186,7 @@ std::vector<ReadingSpec> CorrectedReadings() {
 MatrixXd RandomMatrix(Index rows, Index cols, Rng& rng) {
   MatrixXd m(rows, cols);
   for (Index j = 0; j < cols; ++j)
-    for (Index i = 0; i < rows; ++i) m(i, j) = StandardNormal(rng);
+    for (Index i = 0; i < rows; ++i) m(i, j) = rng.Normal();
   return m;
 }
 
@@ -197,22 +197,22 @@ VectorXd RandomUnit(Index n, Rng& rng) {
 }
 
 double LogUniform(double lo, double hi, Rng& rng) {
-  return lo * std::pow(hi / lo, Uniform01(rng));
+  return lo * std::pow(hi / lo, rng.Uniform01());
 }
 
 // A random instance near the boundary of the lemma's regime: ρ(A − BK) up to 0.99 and γ up to
 // 0.995 (where d^{π+δ} and d^π differ most), v half the time the top eigenvector of H (where the
 // Taylor bound of the proof is tight), λ log-uniform over four decades.
 B4Instance RandomInstance(Rng& rng) {
-  const Index n = 1 + static_cast<Index>(Uniform01(rng) * 3);  // 1..3
-  const Index m = 1 + static_cast<Index>(Uniform01(rng) * 2);  // 1..2
+  const Index n = 1 + static_cast<Index>(rng.Uniform01() * 3);  // 1..3
+  const Index m = 1 + static_cast<Index>(rng.Uniform01() * 2);  // 1..2
   B4Instance inst;
   DiscountedLqr& lqr = inst.lqr;
   MatrixXd A = RandomMatrix(n, n, rng) / std::sqrt(static_cast<double>(n));
   lqr.B = RandomMatrix(n, m, rng);
   MatrixXd K = RandomMatrix(m, n, rng) * 0.5;
   // Scale A and K together: A − BK scales by the same factor, so ρ(A − BK) hits its target.
-  const double target = 0.2 + 0.79 * Uniform01(rng);
+  const double target = 0.2 + 0.79 * rng.Uniform01();
   const double rho = std::max(SpectralRadius(A - lqr.B * K), 1e-6);
   lqr.A = A * (target / rho);
   inst.K = K * (target / rho);
@@ -222,22 +222,22 @@ B4Instance RandomInstance(Rng& rng) {
   lqr.R = Mr.transpose() * Mr + 0.1 * MatrixXd::Identity(m, m);
   lqr.gamma = 1.0 - LogUniform(0.005, 0.5, rng);  // γ ∈ [0.5, 0.995]
   lqr.x0_mean = RandomMatrix(n, 1, rng);
-  if (Uniform01(rng) < 0.5) {
+  if (rng.Uniform01() < 0.5) {
     lqr.x0_cov = MatrixXd::Zero(n, n);  // deterministic start
   } else {
     const MatrixXd Ms = RandomMatrix(n, n, rng);
     lqr.x0_cov = 0.5 * Ms * Ms.transpose();
   }
-  if (Uniform01(rng) < 0.5) {
+  if (rng.Uniform01() < 0.5) {
     const LinearPolicyCritic critic = CriticOfLinearPolicy(lqr, inst.K);
     Eigen::SelfAdjointEigenSolver<MatrixXd> eig(critic.H);
     inst.v = eig.eigenvectors().col(m - 1);  // top eigenvector: vᵀHv = L_Q/2
-    if (Uniform01(rng) < 0.5) inst.v = -inst.v;
+    if (rng.Uniform01() < 0.5) inst.v = -inst.v;
   } else {
     inst.v = RandomUnit(m, rng);
   }
   inst.lambda = LogUniform(1e-4, 1.0, rng);
-  inst.beta_mix = 0.05 + 0.95 * Uniform01(rng);
+  inst.beta_mix = 0.05 + 0.95 * rng.Uniform01();
   return inst;
 }
 
@@ -362,7 +362,7 @@ ClaimReport AuditB4(const AuditContext& ctx) {
   std::vector<B4Instance> sufficient;
   if (auto c = AtSufficientBound(CanonicalInstance(), 1.0)) sufficient.push_back(*c);
   for (std::size_t i = 1; i < first.size(); ++i) {
-    const double s = Uniform01(rng) < 0.5 ? 1.0 : 0.5 + 0.5 * Uniform01(rng);
+    const double s = rng.Uniform01() < 0.5 ? 1.0 : 0.5 + 0.5 * rng.Uniform01();
     if (auto c = AtSufficientBound(first[i], s)) sufficient.push_back(*c);
   }
   std::vector<B4Evaluation> first_eval, sufficient_eval;

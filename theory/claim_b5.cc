@@ -27,7 +27,7 @@
 #include "reference/diag_gaussian.h"
 #include "reference/gaussian_kl.h"
 #include "reference/gaussian_w2.h"
-#include "reference/rng.h"
+#include "core/rng.h"
 #include "theory/appendix_c_common.h"
 #include "theory/claim.h"
 
@@ -105,26 +105,26 @@ std::vector<Pair> BuildPairs(const AuditContext& context, Rng& rng) {
   std::vector<Pair> pairs;
   const int n = context.Cases(3000, 30000);
   for (int k = 0; k < n; ++k) {
-    const Eigen::Index d = 1 + static_cast<Eigen::Index>(4 * Uniform01(rng));
+    const Eigen::Index d = 1 + static_cast<Eigen::Index>(4 * rng.Uniform01());
     Eigen::VectorXd mean_b(d), std_b(d), mean_a(d), std_a(d);
     for (Eigen::Index j = 0; j < d; ++j) {
-      mean_b(j) = 3.0 * StandardNormal(rng);
-      std_b(j) = std::pow(10.0, 4.0 * Uniform01(rng) - 2.0);
+      mean_b(j) = 3.0 * rng.Normal();
+      std_b(j) = std::pow(10.0, 4.0 * rng.Uniform01() - 2.0);
     }
     Eigen::Index jmax;
     std_b.maxCoeff(&jmax);
     const int kind = k % 3;
-    const double perturb = std::pow(10.0, -1.0 - 8.0 * Uniform01(rng));
+    const double perturb = std::pow(10.0, -1.0 - 8.0 * rng.Uniform01());
     for (Eigen::Index j = 0; j < d; ++j) {
       if (kind == 2) {  // fully random
-        mean_a(j) = mean_b(j) + 3.0 * StandardNormal(rng);
-        std_a(j) = std::pow(10.0, 4.0 * Uniform01(rng) - 2.0);
+        mean_a(j) = mean_b(j) + 3.0 * rng.Normal();
+        std_a(j) = std::pow(10.0, 4.0 * rng.Uniform01() - 2.0);
         continue;
       }
       const double shift = j == jmax ? 1.0 : perturb;  // mostly along the largest σ'
-      mean_a(j) = mean_b(j) + shift * std_b(j) * StandardNormal(rng);
+      mean_a(j) = mean_b(j) + shift * std_b(j) * rng.Normal();
       // kind 0: equal stds (equality along jmax); kind 1: stds off by a relative 10^-k.
-      std_a(j) = kind == 0 ? std_b(j) : std_b(j) * std::exp(perturb * StandardNormal(rng));
+      std_a(j) = kind == 0 ? std_b(j) : std_b(j) * std::exp(perturb * rng.Normal());
     }
     pairs.push_back({Gaussian(mean_a, std_a), Gaussian(mean_b, std_b)});
   }

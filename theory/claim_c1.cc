@@ -25,7 +25,7 @@
 
 #include "reference/gaussian_prox.h"
 #include "reference/gaussian_w2.h"
-#include "reference/rng.h"
+#include "core/rng.h"
 #include "theory/appendix_c_common.h"
 #include "theory/claim.h"
 #include "theory/gaussian_policy_family.h"
@@ -104,19 +104,19 @@ std::vector<PairCase> BuildCases(const AuditContext& context, Rng& rng) {
     // Random 3-state, 2-D tables; π' = π perturbed at scale h ∈ [1e-5, 1].
     const int n = context.Cases(200, 2000);
     for (int k = 0; k < n; ++k) {
-      const double mem_scale = std::pow(10.0, 2.0 * Uniform01(rng) - 1.5);
-      const double pi_scale = std::pow(10.0, 2.0 * Uniform01(rng) - 1.5);
+      const double mem_scale = std::pow(10.0, 2.0 * rng.Uniform01() - 1.5);
+      const double pi_scale = std::pow(10.0, 2.0 * rng.Uniform01() - 1.5);
       PairCase c{RandomGaussianPolicyTable(3, 2, rng, 2.0, mem_scale),
                  RandomGaussianPolicyTable(3, 2, rng, 2.0, pi_scale),
                  {},
                  lambda,
                  "random"};
-      const double h = std::pow(10.0, 5.0 * Uniform01(rng) - 5.0);
+      const double h = std::pow(10.0, 5.0 * rng.Uniform01() - 5.0);
       c.pi_prime = c.pi;
       for (Eigen::Index s = 0; s < 3; ++s)
         for (Eigen::Index j = 0; j < 2; ++j) {
-          c.pi_prime.mean(s, j) += h * StandardNormal(rng);           // μ' = μ + h z
-          c.pi_prime.std(s, j) *= std::exp(h * StandardNormal(rng));  // σ' = σ e^{h z'} > 0
+          c.pi_prime.mean(s, j) += h * rng.Normal();           // μ' = μ + h z
+          c.pi_prime.std(s, j) *= std::exp(h * rng.Normal());  // σ' = σ e^{h z'} > 0
         }
       cases.push_back(std::move(c));
     }
@@ -262,11 +262,11 @@ ReadingReport AuditCorrected(const AuditContext& context, Rng& rng) {
   double worst_discrepancy = 0.0, sup_modulus[2] = {0.0, 0.0};
   int above_gamma[2] = {0, 0}, above_one[2] = {0, 0};
   for (int k = 0; k < n; ++k) {
-    const double m_h = 2.0 * StandardNormal(rng), m_a = 2.0 * StandardNormal(rng);
-    const double s_h = std::pow(10.0, 2.5 * Uniform01(rng) - 1.5);
-    const double s_a = std::pow(10.0, 2.5 * Uniform01(rng) - 1.5);
-    const double lambda = std::pow(10.0, 4.0 * Uniform01(rng) - 2.0);
-    const double theta = 2.0 * std::numbers::pi * Uniform01(rng);
+    const double m_h = 2.0 * rng.Normal(), m_a = 2.0 * rng.Normal();
+    const double s_h = std::pow(10.0, 2.5 * rng.Uniform01() - 1.5);
+    const double s_a = std::pow(10.0, 2.5 * rng.Uniform01() - 1.5);
+    const double lambda = std::pow(10.0, 4.0 * rng.Uniform01() - 2.0);
+    const double theta = 2.0 * std::numbers::pi * rng.Uniform01();
     const Eigen::Vector2d dir(std::cos(theta), std::sin(theta));  // unit v in (m_a, s_a)
     const double h = 1e-6 * s_a;
     for (const ProxKL direction : {ProxKL::kReverse, ProxKL::kForward}) {

@@ -23,7 +23,7 @@
 #include <vector>
 
 #include "reference/gaussian_prox.h"
-#include "reference/rng.h"
+#include "core/rng.h"
 #include "theory/appendix_c_common.h"
 #include "theory/claim.h"
 #include "theory/gaussian_mixture_w2.h"
@@ -179,22 +179,22 @@ std::vector<PhiCase> BuildCases(const AuditContext& context, Rng& rng, Eigen::In
   const int n = context.Cases(60, 600);
   for (const double lambda : kLambdas)
     for (int k = 0; k < n; ++k) {
-      const double scale = std::pow(10.0, 3.0 * Uniform01(rng) - 1.5);  // overall length scale
+      const double scale = std::pow(10.0, 3.0 * rng.Uniform01() - 1.5);  // overall length scale
       PhiCase c;
       c.target = RandomGaussianPolicyTable(3, action_dim, rng, 2.0 * scale, scale);
-      c.gamma_t = 0.99 * Uniform01(rng);
+      c.gamma_t = 0.99 * rng.Uniform01();
       c.memory = RandomGaussianPolicyTable(3, action_dim, rng, 2.0 * scale, scale);
       c.pi = RandomGaussianPolicyTable(3, action_dim, rng, 2.0 * scale, scale);
       // π' near π (h small: local moduli) or far (h ~ 1).
-      const double h = scale * std::pow(10.0, 4.0 * Uniform01(rng) - 4.0);
+      const double h = scale * std::pow(10.0, 4.0 * rng.Uniform01() - 4.0);
       c.pi_prime = c.pi;
       for (Eigen::Index s = 0; s < 3; ++s)
         for (Eigen::Index j = 0; j < action_dim; ++j) {
-          c.pi_prime.mean(s, j) += 10.0 * h * StandardNormal(rng);
-          c.pi_prime.std(s, j) *= std::exp(h / scale * StandardNormal(rng));
+          c.pi_prime.mean(s, j) += 10.0 * h * rng.Normal();
+          c.pi_prime.std(s, j) *= std::exp(h / scale * rng.Normal());
         }
       c.lambda = lambda;
-      c.eta = 1.0 - Uniform01(rng);  // η ∈ (0, 1]
+      c.eta = 1.0 - rng.Uniform01();  // η ∈ (0, 1]
       c.family = "random";
       cases.push_back(std::move(c));
     }
@@ -276,17 +276,17 @@ ReadingReport AuditCorrectedMixture(const AuditContext& context, Rng& rng) {
   std::vector<PhiCase> cases;
   for (int k = 0; k < n; ++k) {
     // One state; narrow components far apart make the convexity bound nearly tight.
-    const double spread = std::pow(10.0, 3.0 * Uniform01(rng) - 2.0);
+    const double spread = std::pow(10.0, 3.0 * rng.Uniform01() - 2.0);
     PhiCase c{OneState(0.0, spread),
-              0.99 * Uniform01(rng),
-              OneState(StandardNormal(rng), spread * std::exp(StandardNormal(rng))),
-              OneState(StandardNormal(rng), spread * std::exp(0.5 * StandardNormal(rng))),
+              0.99 * rng.Uniform01(),
+              OneState(rng.Normal(), spread * std::exp(rng.Normal())),
+              OneState(rng.Normal(), spread * std::exp(0.5 * rng.Normal())),
               OneState(0.0, 1.0),
-              std::pow(10.0, 4.0 * Uniform01(rng) - 2.0),
-              1.0 - Uniform01(rng),
+              std::pow(10.0, 4.0 * rng.Uniform01() - 2.0),
+              1.0 - rng.Uniform01(),
               "random 1-D"};
-    c.pi_prime = OneState(c.pi.mean(0, 0) + 10.0 * StandardNormal(rng),
-                          c.pi.std(0, 0) * std::exp(0.5 * StandardNormal(rng)));
+    c.pi_prime = OneState(c.pi.mean(0, 0) + 10.0 * rng.Normal(),
+                          c.pi.std(0, 0) * std::exp(0.5 * rng.Normal()));
     cases.push_back(std::move(c));
   }
   cases.push_back(CleanMixtureCase());

@@ -23,7 +23,7 @@
 #include <vector>
 
 #include "reference/gaussian_prox.h"
-#include "reference/rng.h"
+#include "core/rng.h"
 #include "theory/appendix_c_common.h"
 #include "theory/claim.h"
 #include "theory/gaussian_policy_family.h"

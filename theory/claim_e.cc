@@ -37,7 +37,7 @@
 
 #include "reference/adaptive_gate.h"
 #include "reference/retrieval.h"
-#include "reference/rng.h"
+#include "core/rng.h"
 #include "theory/claim.h"
 #include "theory/eigen_json.h"
 #include "theory/momentum_system.h"
@@ -105,13 +105,13 @@ struct EOutcome {
 };
 
 double LogUniform(double lo, double hi, Rng& rng) {
-  return lo * std::pow(hi / lo, Uniform01(rng));
+  return lo * std::pow(hi / lo, rng.Uniform01());
 }
 
 MatrixXd RandomMatrix(Index rows, Index cols, Rng& rng) {
   MatrixXd m(rows, cols);
   for (Index j = 0; j < cols; ++j)
-    for (Index i = 0; i < rows; ++i) m(i, j) = StandardNormal(rng);
+    for (Index i = 0; i < rows; ++i) m(i, j) = rng.Normal();
   return m;
 }
 
@@ -145,7 +145,7 @@ EInstance RandomInstance(const InstanceClass& cls, Rng& rng) {
   inst.retrieval.k = 0;  // all m_t items
   switch (cls.lambda) {
     case LambdaModel::kConstant:
-      inst.lambda = Uniform01(rng) < 0.2 ? 1.0 : LogUniform(0.01, 1.0, rng);
+      inst.lambda = rng.Uniform01() < 0.2 ? 1.0 : LogUniform(0.01, 1.0, rng);
       break;
     case LambdaModel::kZero:
       inst.lambda = 0.0;
@@ -154,7 +154,7 @@ EInstance RandomInstance(const InstanceClass& cls, Rng& rng) {
       inst.lambda_slope = RandomMatrix(kStateDim, 1, rng);
       break;
   }
-  inst.t = 2 + static_cast<int>(Uniform01(rng) * 5);  // 2..6
+  inst.t = 2 + static_cast<int>(rng.Uniform01() * 5);  // 2..6
   for (int n = 0; n < kSequences; ++n) {
     MatrixXd s = RandomMatrix(inst.t, kStateDim, rng);
     s.col(kStateDim - 1).setOnes();

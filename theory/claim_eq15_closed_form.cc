@@ -34,7 +34,7 @@
 #include "reference/gaussian_barycenter.h"
 #include "reference/gaussian_prox.h"
 #include "reference/gaussian_w2.h"
-#include "reference/rng.h"
+#include "core/rng.h"
 #include "theory/claim.h"
 #include "theory/poly_mod_p.h"
 #include "theory/prox_oracle.h"
@@ -52,7 +52,7 @@ const char* kTestFiles[] = {
 };
 
 double LogUniform(Rng& rng, double lo_exp, double hi_exp) {
-  return std::pow(10.0, lo_exp + (hi_exp - lo_exp) * Uniform01(rng));
+  return std::pow(10.0, lo_exp + (hi_exp - lo_exp) * rng.Uniform01());
 }
 
 nlohmann::json CoordinateJson(const ProxCoordinate& c) {
@@ -73,14 +73,14 @@ ProxInstance DrawExtremeInstance(Rng& rng, int d) {
   ProxInstance in{
       {Eigen::VectorXd(d), Eigen::VectorXd(d)}, {Eigen::VectorXd(d), Eigen::VectorXd(d)}, 0.0};
   const double s_ref = LogUniform(rng, -4, 4);
-  in.rho = Uniform01(rng) < 0.5 ? LogUniform(rng, -8, 8) : s_ref * s_ref * LogUniform(rng, -8, 8);
+  in.rho = rng.Uniform01() < 0.5 ? LogUniform(rng, -8, 8) : s_ref * s_ref * LogUniform(rng, -8, 8);
   for (int j = 0; j < d; ++j) {
     const double s_a = j == 0 ? s_ref : LogUniform(rng, -4, 4);
-    const double s_h = Uniform01(rng) < 0.2 ? s_a * (1.0 + 1e-6 * (2.0 * Uniform01(rng) - 1.0))
+    const double s_h = rng.Uniform01() < 0.2 ? s_a * (1.0 + 1e-6 * (2.0 * rng.Uniform01() - 1.0))
                                             : LogUniform(rng, -4, 4);
     const double scale = std::max(s_a, s_h) * LogUniform(rng, -2, 2);
-    const double m_a = scale * StandardNormal(rng);
-    const double m_h = Uniform01(rng) < 0.2 ? m_a : m_a + scale * StandardNormal(rng);
+    const double m_a = scale * rng.Normal();
+    const double m_h = rng.Uniform01() < 0.2 ? m_a : m_a + scale * rng.Normal();
     in.anchor.mean(j) = m_a;
     in.anchor.std(j) = s_a;
     in.hist.mean(j) = m_h;
@@ -100,7 +100,7 @@ ReadingReport ForwardOverGaussians(const AuditContext& ctx) {
   double witness_ratio = -std::numeric_limits<double>::infinity();
   int coordinates = 0;
   for (int k = 0; k < n_instances; ++k) {
-    const int d = 1 + static_cast<int>(Uniform01(rng) * 3.0);
+    const int d = 1 + static_cast<int>(rng.Uniform01() * 3.0);
     const ProxInstance in = DrawExtremeInstance(rng, d);
     const GaussianProxResult closed = GaussianProx(in.hist, in.anchor, in.rho, ProxKL::kForward);
     for (int j = 0; j < d; ++j, ++coordinates) {
@@ -170,13 +170,13 @@ ReadingReport ForwardOverAllDistributions(const AuditContext& ctx) {
   double worst = std::numeric_limits<double>::infinity();  // min of change/scale
   double worst_first = 0.0;                                // max |first variation| / scale
   for (int k = 0; k < n_cases; ++k) {
-    const int d = Uniform01(rng) < 0.5 ? 1 : 2;
+    const int d = rng.Uniform01() < 0.5 ? 1 : 2;
     DiagGaussian hist{Eigen::VectorXd(d), Eigen::VectorXd(d)}, anchor = hist;
     for (int j = 0; j < d; ++j) {
       anchor.std(j) = LogUniform(rng, -1, 1);
       hist.std(j) = LogUniform(rng, -1, 1);
-      anchor.mean(j) = 2.0 * StandardNormal(rng);
-      hist.mean(j) = 2.0 * StandardNormal(rng);
+      anchor.mean(j) = 2.0 * rng.Normal();
+      hist.mean(j) = 2.0 * rng.Normal();
     }
     const double rho = anchor.std(0) * anchor.std(0) * LogUniform(rng, -3, 3);
     const DiagGaussian optimum = GaussianProx(hist, anchor, rho, ProxKL::kForward).minimiser;
@@ -185,10 +185,10 @@ ReadingReport ForwardOverAllDistributions(const AuditContext& ctx) {
     for (int j = 0; j < d; ++j)
       for (int t = 0; t < 3; ++t) {
         SineTerm term;
-        term.amplitude = optimum.std(j) * StandardNormal(rng);
+        term.amplitude = optimum.std(j) * rng.Normal();
         term.frequency = Eigen::VectorXd(d);
-        for (int l = 0; l < d; ++l) term.frequency(l) = 4.0 * Uniform01(rng) - 2.0;  // ω ∈ [−2, 2]
-        term.phase = 2.0 * std::numbers::pi * Uniform01(rng);
+        for (int l = 0; l < d; ++l) term.frequency(l) = 4.0 * rng.Uniform01() - 2.0;  // ω ∈ [−2, 2]
+        term.phase = 2.0 * std::numbers::pi * rng.Uniform01();
         h.components[j].push_back(term);
       }
     // δ up to 0.95 of the largest step for which T* + δh is still a diffeomorphism.
@@ -262,8 +262,8 @@ ReadingReport ReverseAppendixC(const AuditContext& ctx) {
   const int n_cross = ctx.Cases(200, 5000);
   double worst_gap = -std::numeric_limits<double>::infinity();
   for (int k = 0; k < n_cross; ++k) {
-    const ProxCoordinate c{2.0 * StandardNormal(rng), LogUniform(rng, -2, 1),
-                           2.0 * StandardNormal(rng), LogUniform(rng, -2, 1),
+    const ProxCoordinate c{2.0 * rng.Normal(), LogUniform(rng, -2, 1),
+                           2.0 * rng.Normal(), LogUniform(rng, -2, 1),
                            LogUniform(rng, -2, 2)};
     const DiagGaussian h1{Eigen::VectorXd::Constant(1, c.m_h), Eigen::VectorXd::Constant(1, c.s_h)};
     const DiagGaussian a1{Eigen::VectorXd::Constant(1, c.m_a), Eigen::VectorXd::Constant(1, c.s_a)};
@@ -342,13 +342,13 @@ ReadingReport MixtureHistory(const AuditContext& ctx) {
                     Verdict::kHolds, "", std::nullopt};
   double best_ratio = 0.0;
   for (int k = 0; k < n_cases; ++k) {
-    const int n_comp = Uniform01(rng) < 0.5 ? 2 : 3;
+    const int n_comp = rng.Uniform01() < 0.5 ? 2 : 3;
     GaussianMixture mix;
     mix.weights = Eigen::VectorXd(n_comp);
     for (int i = 0; i < n_comp; ++i) {
-      mix.components.push_back({Eigen::VectorXd::Constant(1, 2.0 * StandardNormal(rng)),
+      mix.components.push_back({Eigen::VectorXd::Constant(1, 2.0 * rng.Normal()),
                                 Eigen::VectorXd::Constant(1, LogUniform(rng, -0.5, 0.5))});
-      mix.weights(i) = -std::log1p(-Uniform01(rng));  // Dirichlet(1, …, 1)
+      mix.weights(i) = -std::log1p(-rng.Uniform01());  // Dirichlet(1, …, 1)
     }
     mix.weights /= mix.weights.sum();
     std::vector<double> q;  // Q(Φ(z)), z = −2, …, 2
@@ -423,18 +423,18 @@ ReadingReport BarycentreClosedForm(const AuditContext& ctx) {
                     Verdict::kHolds, "", std::nullopt};
   double worst = -std::numeric_limits<double>::infinity();
   for (int k = 0; k < n_cases; ++k) {
-    const int dim = 1 + static_cast<int>(Uniform01(rng) * 2.0);
-    const int n_comp = 2 + static_cast<int>(Uniform01(rng) * 4.0);
+    const int dim = 1 + static_cast<int>(rng.Uniform01() * 2.0);
+    const int n_comp = 2 + static_cast<int>(rng.Uniform01() * 4.0);
     std::vector<DiagGaussian> comps;
     Eigen::VectorXd w(n_comp);
     for (int i = 0; i < n_comp; ++i) {
       DiagGaussian g{Eigen::VectorXd(dim), Eigen::VectorXd(dim)};
       for (int j = 0; j < dim; ++j) {
-        g.mean(j) = 3.0 * StandardNormal(rng);
+        g.mean(j) = 3.0 * rng.Normal();
         g.std(j) = LogUniform(rng, -2, 2);
       }
       comps.push_back(g);
-      w(i) = -std::log1p(-Uniform01(rng));
+      w(i) = -std::log1p(-rng.Uniform01());
     }
     w /= w.sum();
     const DiagGaussian bary = GaussianBarycenter(comps, w);

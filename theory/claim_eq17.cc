@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-#include "reference/rng.h"
+#include "core/rng.h"
 #include "theory/claim.h"
 #include "theory/ppo_surrogate.h"
 
@@ -88,7 +88,7 @@ ClaimReport AuditEq17(const AuditContext& ctx) {
   double r3_fd_gap = 0.0, r2_fd_gap = 0.0;  // |FD − analytic| / |analytic|
   for (int k = 0; k < n_batches; ++k) {
     const bool hist_is_current = k == 0;  // memory holding only the current policy
-    const double rho = std::pow(10.0, 2.0 * Uniform01(rng) - 1.0);
+    const double rho = std::pow(10.0, 2.0 * rng.Uniform01() - 1.0);
     const SurrogateBatch b = DrawBatch(rng, n_samples, hist_is_current, rho);
 
     // R1: L at θ_t and at random θ, and the finite-difference gradient at each.
@@ -97,7 +97,7 @@ ClaimReport AuditEq17(const AuditContext& ctx) {
     for (int m = 0; m <= n_thetas; ++m) {
       Eigen::VectorXd theta = b.theta_t;
       if (m > 0)
-        for (int i = 0; i < theta.size(); ++i) theta(i) += StandardNormal(rng);
+        for (int i = 0; i < theta.size(); ++i) theta(i) += rng.Normal();
       const double l = ClippedSurrogate(b, theta, kAsWritten, kEpsClip);
       lo = std::min(lo, l);
       hi = std::max(hi, l);
@@ -164,7 +164,7 @@ ClaimReport AuditEq17(const AuditContext& ctx) {
       anchored_at_current.align[i] = b.policy.At(b.theta_t, b.states.row(i).transpose());
     for (int m = 0; m < 4; ++m) {
       Eigen::VectorXd theta = b.theta_t;
-      for (int i = 0; i < theta.size(); ++i) theta(i) += 0.2 * StandardNormal(rng);
+      for (int i = 0; i < theta.size(); ++i) theta(i) += 0.2 * rng.Normal();
       r3_ppo_gap =
           std::max(r3_ppo_gap,
                    std::abs(ClippedSurrogate(anchored_at_current, theta, kAlignAnchor, kEpsClip) -

@@ -20,7 +20,7 @@
 #include <vector>
 
 #include "reference/gaussian_prox.h"
-#include "reference/rng.h"
+#include "core/rng.h"
 #include "theory/appendix_c_common.h"
 #include "theory/claim.h"
 #include "theory/gaussian_policy_family.h"
@@ -57,14 +57,14 @@ std::vector<FixedPointCase> BuildCases(const AuditContext& context, Rng& rng) {
   const int n = context.Cases(40, 400);
   for (const double lambda : kLambdas)
     for (int k = 0; k < n; ++k) {
-      FixedPointCase c{RandomGaussianPolicyTable(3, 2, rng), 0.99 * Uniform01(rng),
-                       RandomGaussianPolicyTable(3, 2, rng), lambda, 1.0 - Uniform01(rng)};
+      FixedPointCase c{RandomGaussianPolicyTable(3, 2, rng), 0.99 * rng.Uniform01(),
+                       RandomGaussianPolicyTable(3, 2, rng), lambda, 1.0 - rng.Uniform01()};
       if (k == 0) c.eta = 1.0;  // Φ_1 = M_π: M_π[π*] = π*?
       if (k == 1) {
         // A memory close to π* (ν = π* + 1e-3 noise): the gap is small but still η·O(1e-3).
         c.memory = c.target;
         for (Eigen::Index s = 0; s < 3; ++s)
-          for (Eigen::Index j = 0; j < 2; ++j) c.memory.mean(s, j) += 1e-3 * StandardNormal(rng);
+          for (Eigen::Index j = 0; j < 2; ++j) c.memory.mean(s, j) += 1e-3 * rng.Normal();
       }
       cases.push_back(std::move(c));
     }

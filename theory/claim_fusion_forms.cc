@@ -35,7 +35,7 @@
 
 #include "reference/gradient_fusion.h"
 #include "reference/retrieval.h"
-#include "reference/rng.h"
+#include "core/rng.h"
 #include "theory/claim.h"
 #include "theory/eigen_json.h"
 #include "theory/momentum_system.h"
@@ -112,22 +112,22 @@ FusionTrace Run(const FusionSequence& seq) {
 MatrixXd RandomMatrix(Index rows, Index cols, Rng& rng) {
   MatrixXd m(rows, cols);
   for (Index j = 0; j < cols; ++j)
-    for (Index i = 0; i < rows; ++i) m(i, j) = StandardNormal(rng);
+    for (Index i = 0; i < rows; ++i) m(i, j) = rng.Normal();
   return m;
 }
 
 FusionSequence RandomSequence(Rng& rng) {
   FusionSequence seq;
-  const Index T = 2 + static_cast<Index>(Uniform01(rng) * 19);  // 2..20
-  const Index da = 1 + static_cast<Index>(Uniform01(rng) * 4);  // 1..4
+  const Index T = 2 + static_cast<Index>(rng.Uniform01() * 19);  // 2..20
+  const Index da = 1 + static_cast<Index>(rng.Uniform01() * 4);  // 1..4
   seq.states = RandomMatrix(T, kStateDim, rng);
   // A smooth gradient field plus noise, so that retrieved and current gradients correlate.
   const MatrixXd field = RandomMatrix(kStateDim, da, rng);
   seq.grads = seq.states * field + 0.5 * RandomMatrix(T, da, rng);
-  seq.alpha_gate = 0.5 + 4.5 * Uniform01(rng);
+  seq.alpha_gate = 0.5 + 4.5 * rng.Uniform01();
   // β on [0, 1] including the ends, where the forms partly coincide (β = 0: all equal ∇_t).
-  const double u = Uniform01(rng);
-  seq.beta_fixed = u < 0.1 ? 0.0 : (u < 0.2 ? 1.0 : Uniform01(rng));
+  const double u = rng.Uniform01();
+  seq.beta_fixed = u < 0.1 ? 0.0 : (u < 0.2 ? 1.0 : rng.Uniform01());
   return seq;
 }
 

@@ -7,7 +7,8 @@
 #include <cmath>
 #include <string_view>
 
-#include "reference/errors.h"
+#include "core/errors.h"
+#include "theory/matrix_checks.h"
 #include "theory/lqr.h"
 
 namespace mnemo::theory {
@@ -16,27 +17,6 @@ namespace {
 using Eigen::Index;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
-
-double MaxAbs(const MatrixXd& M) {
-  return M.size() == 0 ? 0.0 : M.cwiseAbs().maxCoeff();
-}
-
-void RequireShape(const MatrixXd& M, Index rows, Index cols, std::string_view field) {
-  if (M.rows() != rows || M.cols() != cols)
-    ThrowInvalid(
-        field, fmt::format("has shape {} x {}, expected {} x {}", M.rows(), M.cols(), rows, cols));
-  RequireFinite(M, field);
-}
-
-void RequireSymmetricDefinite(const MatrixXd& M, bool strict, std::string_view field) {
-  const double scale = std::max(1.0, MaxAbs(M));
-  if (MaxAbs(M - M.transpose()) > 1e-12 * scale) ThrowInvalid(field, "must be symmetric");
-  const double lambda_min =
-      Eigen::SelfAdjointEigenSolver<MatrixXd>(M, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
-  if (strict ? !(lambda_min > 0.0) : lambda_min < -1e-12 * scale)
-    ThrowInvalid(field, fmt::format("must be positive {}definite (smallest eigenvalue {})",
-                                    strict ? "" : "semi-", FormatNumber(lambda_min)));
-}
 
 // G = [[A − BK, Bc], [0, 1]]: the closed loop on z = (x, 1).
 MatrixXd AugmentedClosedLoop(const DiscountedLqr& lqr, const AffinePolicy& policy) {

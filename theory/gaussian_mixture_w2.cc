@@ -11,7 +11,7 @@
 #include <numbers>
 #include <vector>
 
-#include "reference/errors.h"
+#include "core/errors.h"
 
 namespace mnemo::theory {
 namespace {

@@ -7,7 +7,7 @@
 #include <string_view>
 #include <utility>
 
-#include "reference/errors.h"
+#include "core/errors.h"
 
 namespace mnemo::theory {
 namespace {
@@ -74,8 +74,8 @@ GaussianPolicyTable RandomGaussianPolicyTable(
   GaussianPolicyTable pi{MatrixXd(num_states, action_dim), MatrixXd(num_states, action_dim)};
   for (Index s = 0; s < num_states; ++s)
     for (Index j = 0; j < action_dim; ++j) {
-      pi.mean(s, j) = mean_scale * StandardNormal(rng);                // μ ~ N(0, scale²)
-      pi.std(s, j) = std_scale * std::exp(0.5 * StandardNormal(rng));  // σ log-normal, > 0
+      pi.mean(s, j) = mean_scale * rng.Normal();                // μ ~ N(0, scale²)
+      pi.std(s, j) = std_scale * std::exp(0.5 * rng.Normal());  // σ log-normal, > 0
     }
   pi.Validate();
   return pi;

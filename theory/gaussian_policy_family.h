@@ -27,7 +27,7 @@
 #include <vector>
 
 #include "reference/diag_gaussian.h"
-#include "reference/rng.h"
+#include "core/rng.h"
 
 namespace mnemo::theory {
 

@@ -8,37 +8,14 @@
 #include <cmath>
 #include <string_view>
 
-#include "reference/errors.h"
+#include "core/errors.h"
+#include "theory/matrix_checks.h"
 
 namespace mnemo::theory {
 namespace {
 
 using Eigen::Index;
 using Eigen::MatrixXd;
-
-double MaxAbs(const MatrixXd& M) {
-  return M.size() == 0 ? 0.0 : M.cwiseAbs().maxCoeff();
-}
-
-void RequireShape(const MatrixXd& M, Index rows, Index cols, std::string_view field) {
-  if (M.rows() != rows || M.cols() != cols)
-    ThrowInvalid(
-        field, fmt::format("has shape {} x {}, expected {} x {}", M.rows(), M.cols(), rows, cols));
-  RequireFinite(M, field);
-}
-
-// Symmetric within 1e-12 relative, and λ_min ≥ −1e-12‖M‖ (strict: λ_min > 0).
-void RequireSymmetricDefinite(const MatrixXd& M, bool strict, std::string_view field) {
-  const double scale = std::max(1.0, MaxAbs(M));
-  if (MaxAbs(M - M.transpose()) > 1e-12 * scale)
-    ThrowInvalid(field, fmt::format("must be symmetric (max |M - M^T| = {})",
-                                    FormatNumber(MaxAbs(M - M.transpose()))));
-  const double lambda_min =
-      Eigen::SelfAdjointEigenSolver<MatrixXd>(M, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
-  if (strict ? !(lambda_min > 0.0) : lambda_min < -1e-12 * scale)
-    ThrowInvalid(field, fmt::format("must be positive {}definite (smallest eigenvalue {})",
-                                    strict ? "" : "semi-", FormatNumber(lambda_min)));
-}
 
 }  // namespace
 

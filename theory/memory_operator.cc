@@ -5,7 +5,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 
-#include "reference/errors.h"
+#include "core/errors.h"
 
 namespace mnemo::theory {
 namespace {

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <limits>
 
-#include "reference/errors.h"
+#include "core/errors.h"
 
 namespace mnemo::theory {
 

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <numeric>
 
-#include "reference/errors.h"
+#include "core/errors.h"
 
 namespace mnemo::theory {
 namespace {

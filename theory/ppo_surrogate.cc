@@ -4,9 +4,9 @@
 #include <cmath>
 #include <numbers>
 
-#include "reference/errors.h"
+#include "core/errors.h"
 #include "reference/gaussian_prox.h"
-#include "reference/rng.h"
+#include "core/rng.h"
 
 namespace mnemo::theory {
 namespace {
@@ -131,7 +131,7 @@ Eigen::VectorXd ClippedSurrogateGradient(const SurrogateBatch& batch,
 }
 
 SurrogateBatch RandomSurrogateBatch(
-    std::mt19937_64& rng, int state_dim, int action_dim, int n, double hist_spread, double rho) {
+    Rng& rng, int state_dim, int action_dim, int n, double hist_spread, double rho) {
   SurrogateBatch b;
   b.policy.state_dim = state_dim;
   b.policy.action_dim = action_dim;
@@ -139,19 +139,19 @@ SurrogateBatch RandomSurrogateBatch(
   b.theta_t = Eigen::VectorXd(p);
   Eigen::VectorXd theta_h(p);
   for (int k = 0; k < p; ++k) {
-    b.theta_t(k) = 0.5 * StandardNormal(rng);
-    theta_h(k) = b.theta_t(k) + hist_spread * StandardNormal(rng);
+    b.theta_t(k) = 0.5 * rng.Normal();
+    theta_h(k) = b.theta_t(k) + hist_spread * rng.Normal();
   }
   b.states = Eigen::MatrixXd(n, state_dim);
   b.actions = Eigen::MatrixXd(n, action_dim);
   b.advantages = Eigen::VectorXd(n);
   for (int i = 0; i < n; ++i) {
-    for (int k = 0; k < state_dim; ++k) b.states(i, k) = StandardNormal(rng);
+    for (int k = 0; k < state_dim; ++k) b.states(i, k) = rng.Normal();
     const Eigen::VectorXd s = b.states.row(i).transpose();
     const DiagGaussian current = b.policy.At(b.theta_t, s);
     for (int j = 0; j < action_dim; ++j)
-      b.actions(i, j) = current.mean(j) + current.std(j) * StandardNormal(rng);  // a_i ~ π_θt
-    b.advantages(i) = StandardNormal(rng);
+      b.actions(i, j) = current.mean(j) + current.std(j) * rng.Normal();  // a_i ~ π_θt
+    b.advantages(i) = rng.Normal();
     b.history.push_back(b.policy.At(theta_h, s));  // π^hist(·|s_i)
     b.align.push_back(GaussianProx(b.history.back(), current, rho, ProxKL::kForward).minimiser);
   }

@@ -13,7 +13,7 @@
 
 #include <Eigen/Core>
 #include <functional>
-#include <random>
+#include "core/rng.h"
 #include <string>
 #include <vector>
 
@@ -76,7 +76,7 @@ Eigen::VectorXd ClippedSurrogateGradient(const SurrogateBatch& batch,
 // π^hist(·|s) = π_θh(·|s) (one retrieved Gaussian); π^align = the forward prox of eq. 15
 // (reference/gaussian_prox.h) of π^hist and π_θt with strength ρ.
 SurrogateBatch RandomSurrogateBatch(
-    std::mt19937_64& rng, int state_dim, int action_dim, int n, double hist_spread, double rho);
+    Rng& rng, int state_dim, int action_dim, int n, double hist_spread, double rho);
 
 // Central differences (f(θ + h e_k) − f(θ − h e_k)) / 2h.
 Eigen::VectorXd CentralDifferenceGradient(const std::function<double(const Eigen::VectorXd&)>& f,

@@ -8,7 +8,7 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "reference/errors.h"
+#include "core/errors.h"
 
 namespace mnemo::theory {
 namespace {

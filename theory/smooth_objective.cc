@@ -9,7 +9,7 @@
 #include <cmath>
 #include <utility>
 
-#include "reference/errors.h"
+#include "core/errors.h"
 
 namespace mnemo::theory {
 namespace {
@@ -37,7 +37,7 @@ double Sigmoid(double z) {
 
 VectorXd StandardNormalVector(Index d, Rng& rng) {
   VectorXd v(d);
-  for (Index i = 0; i < d; ++i) v(i) = StandardNormal(rng);
+  for (Index i = 0; i < d; ++i) v(i) = rng.Normal();
   return v;
 }
 
@@ -92,7 +92,7 @@ QuadraticObjective QuadraticWithSpectrum(const VectorXd& eigenvalues,
   RequireFinite(eigenvalues, "eigenvalues");
   MatrixXd G(d, d);
   for (Index j = 0; j < d; ++j)
-    for (Index i = 0; i < d; ++i) G(i, j) = StandardNormal(rng);  // G_ij ~ N(0, 1)
+    for (Index i = 0; i < d; ++i) G(i, j) = rng.Normal();  // G_ij ~ N(0, 1)
   const Eigen::HouseholderQR<MatrixXd> qr(G);
   MatrixXd U = qr.householderQ() * MatrixXd::Identity(d, d);  // G = U R
   const MatrixXd R = qr.matrixQR().triangularView<Eigen::Upper>();
@@ -123,9 +123,9 @@ LogisticData SyntheticLogisticData(Index n, Index d, Rng& rng, VectorXd* theta_t
   data.X.resize(n, d);
   data.y.resize(n);
   for (Index i = 0; i < n; ++i) {
-    for (Index j = 0; j < d; ++j) data.X(i, j) = StandardNormal(rng);  // x_i ~ N(0, I)
+    for (Index j = 0; j < d; ++j) data.X(i, j) = rng.Normal();  // x_i ~ N(0, I)
     const double p = Sigmoid(data.X.row(i).dot(theta));  // P(y_i = +1) = σ(x_iᵀθ_true)
-    data.y(i) = Uniform01(rng) < p ? 1.0 : -1.0;
+    data.y(i) = rng.Uniform01() < p ? 1.0 : -1.0;
   }
   if (theta_true != nullptr) *theta_true = theta;
   return data;
@@ -241,8 +241,8 @@ GradientEstimates SampleGradientEstimates(const GradientNoiseModel& model,
   out.xi.resize(d);
   out.zeta.resize(d);
   for (Index j = 0; j < d; ++j) {
-    const double z = StandardNormal(rng);                           // ξ_j / s
-    const double z_prime = StandardNormal(rng);                     // ξ'_j / s, independent of ξ
+    const double z = rng.Normal();                           // ξ_j / s
+    const double z_prime = rng.Normal();                     // ξ'_j / s, independent of ξ
     out.xi(j) = s * z;                                              // ξ_j ~ N(0, σ²/d)
     out.zeta(j) = sqrt_kappa * s * (rho * z + rho_perp * z_prime);  // ζ = √κ(ρξ + √(1−ρ²)ξ')
   }

@@ -30,7 +30,7 @@
 
 #include <Eigen/Core>
 
-#include "reference/rng.h"
+#include "core/rng.h"
 
 namespace mnemo::theory {
 

@@ -8,7 +8,8 @@
 #include <limits>
 #include <string>
 
-#include "reference/errors.h"
+#include "core/errors.h"
+#include "theory/matrix_checks.h"
 
 namespace mnemo::theory {
 namespace {
@@ -16,12 +17,6 @@ namespace {
 using Eigen::Index;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
-
-void RequireShape(const MatrixXd& m, Index rows, Index cols, std::string_view field) {
-  if (m.rows() != rows || m.cols() != cols)
-    ThrowInvalid(
-        field, fmt::format("has shape {} x {}, expected {} x {}", m.rows(), m.cols(), rows, cols));
-}
 
 void RequireTemperature(double temperature) {
   RequirePositive(temperature, "temperature");
@@ -45,7 +40,7 @@ VectorXd PolicyAverage(const MatrixXd& pi, const MatrixXd& X) {
 void FillDirichletRow(Eigen::Ref<Eigen::RowVectorXd, 0, Eigen::InnerStride<>> row, Rng& rng) {
   double total = 0.0;
   for (Index j = 0; j < row.size(); ++j) {
-    row(j) = -std::log1p(-Uniform01(rng));  // E_j ~ Exp(1); 1 − U ∈ (0, 1] so finite
+    row(j) = -std::log1p(-rng.Uniform01());  // E_j ~ Exp(1); 1 − U ∈ (0, 1] so finite
     total += row(j);
   }
   // total > 0 unless every draw is exactly 0 (probability 2^{-53·n}); guard anyway.
@@ -87,7 +82,7 @@ TabularMdp RandomTabularMdp(Index S, Index A, double gamma, Rng& rng) {
   for (Index row = 0; row < S * A; ++row) FillDirichletRow(mdp.P.row(row), rng);  // P(·|s, a)
   mdp.r.resize(S, A);
   for (Index s = 0; s < S; ++s)
-    for (Index a = 0; a < A; ++a) mdp.r(s, a) = Uniform01(rng);  // r(s, a) ~ U[0, 1)
+    for (Index a = 0; a < A; ++a) mdp.r(s, a) = rng.Uniform01();  // r(s, a) ~ U[0, 1)
   mdp.Validate();
   return mdp;
 }

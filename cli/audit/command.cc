@@ -3,26 +3,24 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
-#include "reference/errors.h"
+#include "cli/audit/claims.h"
+#include "cli/common/args.h"
+#include "cli/common/output_file.h"
+#include "core/errors.h"
 #include "theory/audit.h"
 
 namespace mnemo::audit {
 namespace {
 
-// CLI11 exits silently on CLI::RuntimeError, so the reason is printed here first.
-[[noreturn]] void Fail(const std::string& message, int exit_code) {
-  std::cerr << message << "\n";
-  throw CLI::RuntimeError(message, exit_code);
-}
+using cli::Fail;
 
 struct AuditArgs {
   std::vector<std::string> claims;
@@ -33,46 +31,97 @@ struct AuditArgs {
   bool list = false;
 };
 
-// Writes `text` to `path` atomically: a temporary file beside it, then a rename, so that a reader
-// never sees half a ledger.
-void WriteAtomically(const std::string& path, const std::string& text) {
-  const std::filesystem::path target(path);
-  const std::filesystem::path tmp = target.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) Fail(fmt::format("mnemo audit: cannot write '{}'", path), 2);
-    out << text;
-    out.flush();
-    if (!out) Fail(fmt::format("mnemo audit: cannot write '{}'", path), 2);
+// The ledger ids named by --claim, in ledger order, each once.
+std::vector<std::string> CanonicalClaims(const std::vector<std::string>& words) {
+  const std::vector<std::string>& ledger = theory::LedgerOrder();
+  std::vector<std::string> named;
+  try {
+    for (const std::string& word : words) named.push_back(CanonicalClaimId(word, ledger));
+  } catch (const mnemo::InvalidArgument& e) {
+    Fail(fmt::format("mnemo audit: {}", e.what()), cli::kExitUsage);
   }
-  std::filesystem::rename(tmp, target);
+  std::vector<std::string> ids;
+  for (const std::string& id : ledger)
+    if (std::find(named.begin(), named.end(), id) != named.end()) ids.push_back(id);
+  return ids;
+}
+
+void List(const std::vector<std::string>& ids) {
+  const std::vector<std::string>& shown = ids.empty() ? theory::LedgerOrder() : ids;
+  for (const std::string& id : shown) {
+    const std::string description = ClaimDescription(id);
+    std::cout << fmt::format(
+        "{:<17} {}\n", id,
+        description.empty() ? "(not described in cli/audit/claims.cc)" : description);
+  }
+}
+
+std::optional<cli::OutputFile> OpenOutput(const std::optional<cli::OutputTarget>& target) {
+  if (!target) return std::nullopt;
+  try {
+    return std::optional<cli::OutputFile>(std::in_place, *target);
+  } catch (const cli::FileError& e) {
+    Fail(fmt::format("mnemo audit: {}", e.what()), cli::kExitUsage);
+  }
+}
+
+void Write(std::optional<cli::OutputFile>& file, const std::string& text) {
+  if (!file) return;
+  try {
+    file->stream() << text;
+    file->Commit();
+  } catch (const cli::FileError& e) {
+    Fail(fmt::format("mnemo audit: {}", e.what()), cli::kExitFailure);
+  }
 }
 
 void Run(const AuditArgs& args) {
-  if (args.list) {
-    for (const std::string& id : theory::LedgerOrder()) std::cout << id << "\n";
-    return;
-  }
+  // Every argument and output path is checked before the first claim runs (a deep audit takes
+  // minutes).
+  const std::vector<std::string> claims = CanonicalClaims(args.claims);
   theory::AuditContext context;
-  theory::AuditRun run;
   try {
     context.depth = theory::ParseDepth(args.depth, "--depth");
-    context.seed = args.seed;
+  } catch (const mnemo::InvalidArgument& e) {
+    Fail(fmt::format("mnemo audit: {}", e.what()), cli::kExitUsage);
+  }
+  context.seed = args.seed;
+  if (args.list) {
+    List(claims);
+    return;
+  }
+  std::optional<cli::OutputTarget> json_target, markdown_target;
+  try {
+    if (!args.json_path.empty()) json_target = cli::ResolveOutput("--json", args.json_path);
+    if (!args.markdown_path.empty())
+      markdown_target = cli::ResolveOutput("--markdown", args.markdown_path);
+    if (json_target && markdown_target) cli::RequireDistinct(*json_target, *markdown_target);
+  } catch (const cli::FileError& e) {
+    Fail(fmt::format("mnemo audit: {}", e.what()), cli::kExitUsage);
+  }
+  std::optional<cli::OutputFile> json_file = OpenOutput(json_target);
+  std::optional<cli::OutputFile> markdown_file = OpenOutput(markdown_target);
+  // With a ledger on stdout, the table goes to stderr so that stdout stays parseable.
+  const bool ledger_on_stdout = args.json_path == "-" || args.markdown_path == "-";
+  std::ostream& table = ledger_on_stdout ? std::cerr : std::cout;
+
+  theory::AuditRun run;
+  try {
     const auto start = std::chrono::steady_clock::now();
-    run = theory::RunAudit(context, args.claims);
+    run = theory::RunAudit(context, claims);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::cout << theory::LedgerTable(run)
-              << fmt::format("{} claims checked at depth '{}' (seed {}) in {:.1f} s\n",
-                             run.reports.size(), args.depth, context.seed, seconds);
+    table << theory::LedgerTable(run)
+          << fmt::format("{} claims checked at depth '{}' (seed {}) in {:.1f} s\n",
+                         run.reports.size(), args.depth, context.seed, seconds);
   } catch (const mnemo::InvalidArgument& e) {
-    Fail(fmt::format("mnemo audit: {}", e.what()), 2);
+    Fail(fmt::format("mnemo audit: {}", e.what()), cli::kExitUsage);
   }
-  if (!args.json_path.empty())
-    WriteAtomically(args.json_path, theory::LedgerJson(run).dump(2) + "\n");
-  if (!args.markdown_path.empty()) WriteAtomically(args.markdown_path, theory::LedgerMarkdown(run));
+  Write(json_file, theory::LedgerJson(run).dump(2) + "\n");
+  Write(markdown_file, theory::LedgerMarkdown(run));
   if (!run.failures.empty())
-    Fail(fmt::format("mnemo audit: {} check(s) could not run", run.failures.size()), 1);
+    Fail(fmt::format("mnemo audit: {} check(s) could not run", run.failures.size()),
+         cli::kExitFailure);
 }
 
 }  // namespace
@@ -82,15 +131,33 @@ void AddAuditCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "audit",
       "Check every theoretical claim of the paper numerically and print the ledger: claim, "
-      "verdict (holds, holds-with-correction, refuted, ill-posed), one-line evidence.");
+      "verdict (holds, holds-with-correction, refuted, ill-posed), one-line evidence. About 10 s "
+      "at the default depth, about 2 min at --depth deep (2 cores).");
   cmd->add_option("--claim", args->claims,
-                  "Only these claim ids (repeatable); `mnemo audit --list` prints them");
-  cmd->add_option("--depth", args->depth, "Search depth: default (< 2 min on 2 cores) or deep")
+                  "Only these claim ids (repeatable). Case, dots and parentheses are ignored: "
+                  "B5 = B.5, b1 = B.1. `mnemo audit --list` prints every id and what it refers to");
+  cmd->add_option("--depth", args->depth,
+                  "Search depth: default (about 10 s on 2 cores) or deep (about 2 min)")
       ->capture_default_str();
-  cmd->add_option("--seed", args->seed, "Base seed of every check")->capture_default_str();
-  cmd->add_option("--json", args->json_path, "Write the full ledger as JSON to FILE");
-  cmd->add_option("--markdown", args->markdown_path, "Write the full ledger as Markdown to FILE");
-  cmd->add_flag("--list", args->list, "List the claim ids and exit");
+  cli::AddSeedOption(*cmd, &args->seed, "Base seed of every check, an integer in [0, 2^64 - 1]");
+  CLI::Option* json =
+      cmd->add_option(
+             "--json", args->json_path,
+             "Write the full ledger as JSON to FILE ('-': stdout; the table then goes to stderr)")
+          ->check(cli::NonEmptyPath());
+  CLI::Option* markdown =
+      cmd->add_option("--markdown", args->markdown_path,
+                      "Write the full ledger as Markdown to FILE ('-': stdout, as for --json)")
+          ->check(cli::NonEmptyPath());
+  cmd->add_flag("--list", args->list,
+                "List the claim ids (those of --claim, if given) with what each refers to, and "
+                "exit")
+      ->excludes(json)
+      ->excludes(markdown);
+  cmd->footer(
+      "FILE outputs: a regular file (or a new one) is replaced atomically once the audit is done "
+      "(symlinks are written through); devices and FIFOs are written directly. Every path is "
+      "checked before the first claim runs.");
   cmd->callback([args] { Run(*args); });
 }
 

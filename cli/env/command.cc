@@ -5,18 +5,22 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdint>
-#include <fstream>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
-#include "envs/errors.h"
+#include "cli/common/args.h"
+#include "cli/common/output_file.h"
+#include "core/errors.h"
+#include "core/rng.h"
 #include "envs/heuristic.h"
 #include "envs/mujoco/mujoco_env.h"
 #include "envs/registry.h"
-#include "envs/rng.h"
 #include "envs/wrappers/time_limit.h"
 
 namespace mnemo::envcli {
@@ -25,11 +29,7 @@ namespace {
 using envs::Env;
 using envs::Space;
 
-// CLI11 exits silently on CLI::RuntimeError, so the reason is printed here first.
-[[noreturn]] void Fail(const std::string& message, int exit_code) {
-  std::cerr << message << "\n";
-  throw CLI::RuntimeError(message, exit_code);
-}
+using cli::Fail;
 
 std::vector<double> ToVector(const Eigen::VectorXd& v) {
   return {v.data(), v.data() + v.size()};
@@ -47,28 +47,49 @@ int MaxEpisodeSteps(Env& env) {
 }
 
 envs::Options ParseOptions(const std::vector<std::string>& words) {
+  envs::Options options;
   try {
-    return envs::Options::Parse(words);
-  } catch (const envs::InvalidArgument& e) {
-    Fail(e.what(), 2);
+    options = envs::Options::Parse(words);
+  } catch (const mnemo::InvalidArgument& e) {
+    Fail(fmt::format("--option: {}", e.what()), cli::kExitUsage);
   }
+  // The registry reads a negative limit as "none"; on the command line it is a typo.
+  if (const auto it = options.values().find("max_episode_steps"); it != options.values().end())
+    if (const double* steps = std::get_if<double>(&it->second); steps != nullptr && *steps < 0)
+      Fail(fmt::format("--option max_episode_steps: must be >= 0, 0 removing the time limit (got "
+                       "{})",
+                       FormatNumber(*steps)),
+           cli::kExitUsage);
+  return options;
 }
 
 std::unique_ptr<Env> MakeOrFail(const std::string& id, const envs::Options& options) {
   try {
     return envs::Make(id, options);
-  } catch (const envs::InvalidArgument& e) {
-    Fail(e.what(), 2);
+  } catch (const mnemo::InvalidArgument& e) {
+    Fail(e.what(), cli::kExitUsage);
+  } catch (const std::exception& e) {
+    Fail(fmt::format("{}: cannot be made: {}", id, e.what()), cli::kExitFailure);
   }
 }
 
+// Every id that can be made is listed; one that cannot (e.g. the MuJoCo assets are not where
+// MujocoAssetsDir() looks) is reported on stderr and the exit status is 1.
 void List(bool json) {
   nlohmann::json out = nlohmann::json::array();
   if (!json)
     std::cout << fmt::format("{:<28} {:<8} {:>7} {:>12} {:>9}\n", "id", "family", "obs_dim", "act",
                              "max_steps");
+  int unavailable = 0;
   for (const envs::EnvSpec& spec : envs::RegisteredEnvs()) {
-    auto env = envs::Make(spec.id);
+    std::unique_ptr<Env> env;
+    try {
+      env = envs::Make(spec.id);
+    } catch (const std::exception& e) {
+      std::cerr << fmt::format("mnemo env list: {} cannot be made: {}\n", spec.id, e.what());
+      ++unavailable;
+      continue;
+    }
     const Space& obs = env->observation_space();
     const Space& act = env->action_space();
     if (json) {
@@ -87,6 +108,11 @@ void List(bool json) {
     }
   }
   if (json) std::cout << out.dump(2) << "\n";
+  if (unavailable > 0)
+    Fail(fmt::format("mnemo env list: {} environment(s) cannot be made (listed above); the MuJoCo "
+                     "tasks read their XML files from {} (set MNEMO_ASSETS_DIR to change it)",
+                     unavailable, envs::MujocoAssetsDir()),
+         cli::kExitFailure);
 }
 
 void Describe(const std::string& id, const std::vector<std::string>& option_words, bool json) {
@@ -146,28 +172,46 @@ struct RolloutArgs {
   std::uint64_t seed = 0;
   std::vector<std::string> options;
   std::string csv_path;
+  // The rollout's own bound on an episode's length, whatever the task's time limit (which
+  // `-o max_episode_steps=0` removes): an episode that reaches it is cut ("max-steps").
+  int max_steps = 10000;
 };
 
 void Rollout(const RolloutArgs& args) {
   if (args.episodes < 1)
-    Fail(fmt::format("--episodes: must be at least 1 (got {})", args.episodes), 2);
+    Fail(fmt::format("--episodes: must be at least 1 (got {})", args.episodes), cli::kExitUsage);
+  if (args.max_steps < 1)
+    Fail(fmt::format("--max-steps: must be at least 1 (got {})", args.max_steps), cli::kExitUsage);
+  if (args.seed >
+      std::numeric_limits<std::uint64_t>::max() - static_cast<std::uint64_t>(args.episodes - 1))
+    Fail(
+        fmt::format("--seed: episode k is seeded with S + k, so S + (episodes - 1) must be at most "
+                    "{} (got S = {}, --episodes {})",
+                    std::numeric_limits<std::uint64_t>::max(), args.seed, args.episodes),
+        cli::kExitUsage);
   if (args.policy != "random" && args.policy != "zero" && args.policy != "heuristic")
     Fail(fmt::format("--policy: unknown policy '{}'; valid: random, zero, heuristic", args.policy),
-         2);
+         cli::kExitUsage);
   auto env = MakeOrFail(args.id, ParseOptions(args.options));
   const Space& act = env->action_space();
   std::unique_ptr<envs::HeuristicController> heuristic;
   if (args.policy == "heuristic") {
     try {
       heuristic = envs::MakeHeuristic(env->id());
-    } catch (const envs::InvalidArgument& e) {
-      Fail(e.what(), 2);
+    } catch (const mnemo::InvalidArgument& e) {
+      Fail(e.what(), cli::kExitUsage);
     }
   }
-  if (MaxEpisodeSteps(*env) == 0 && args.policy != "heuristic")
-    std::cerr << "note: " << env->id() << " has no time limit here; episodes end on termination\n";
+  if (MaxEpisodeSteps(*env) > args.max_steps)
+    std::cerr << fmt::format(
+        "note: --max-steps {} is below {}'s time limit {}; episodes are cut at {} steps\n",
+        args.max_steps, env->id(), MaxEpisodeSteps(*env), args.max_steps);
+  if (MaxEpisodeSteps(*env) == 0)
+    std::cerr << fmt::format(
+        "note: {} has no time limit here; episodes end on termination or after --max-steps {}\n",
+        env->id(), args.max_steps);
   // The random policy's own stream, apart from the env's (as action_space.seed in Gymnasium).
-  envs::EnvRng policy_rng(args.seed ^ 0x9E3779B97F4A7C15ULL);
+  Rng policy_rng(args.seed ^ 0x9E3779B97F4A7C15ULL);
   const auto random_action = [&] {
     Eigen::VectorXd a(act.dim());
     if (act.is_discrete()) {
@@ -179,19 +223,30 @@ void Rollout(const RolloutArgs& args) {
     return a;
   };
 
-  std::ofstream csv;
+  // The CSV file is checked and opened before the first step; it replaces FILE once every episode
+  // has been written (cli/common/output_file.h).
+  std::optional<cli::OutputFile> csv_file;
+  // With the steps on stdout (--csv -), the episode table goes to stderr.
+  std::ostream& report = args.csv_path == "-" ? std::cerr : std::cout;
   if (!args.csv_path.empty()) {
-    csv.open(args.csv_path);
-    if (!csv) Fail("--csv: cannot open " + args.csv_path + " for writing", 2);
+    try {
+      csv_file.emplace(cli::ResolveOutput("--csv", args.csv_path));
+    } catch (const cli::FileError& e) {
+      Fail(fmt::format("mnemo env rollout: {}", e.what()), cli::kExitUsage);
+    }
+    std::ostream& csv = csv_file->stream();
     csv << "episode,step,reward,terminated,truncated";
     for (int i = 0; i < act.dim(); ++i) csv << ",action_" << i;
     for (int i = 0; i < env->observation_space().dim(); ++i) csv << ",obs_" << i;
     csv << "\n";
   }
-  std::cout << fmt::format("{} policy={} episodes={} seed={}\n", env->id(), args.policy,
-                           args.episodes, args.seed);
-  std::cout << fmt::format("{:>7} {:>14} {:>7} {:>10}\n", "episode", "return", "length", "ending");
+  report << fmt::format("{} policy={} episodes={} seed={}\n", env->id(), args.policy, args.episodes,
+                        args.seed);
+  report << fmt::format("{:>7} {:>14} {:>7} {:>10}\n", "episode", "return", "length", "ending");
   double return_sum = 0.0, length_sum = 0.0;
+  const auto check_csv = [&] {
+    if (csv_file && !csv_file->good()) csv_file->Commit();  // throws the write error
+  };
   try {
     for (int k = 0; k < args.episodes; ++k) {
       Eigen::VectorXd obs = env->Reset(args.seed + static_cast<std::uint64_t>(k));
@@ -199,7 +254,12 @@ void Rollout(const RolloutArgs& args) {
       double episode_return = 0.0;
       int length = 0;
       envs::StepResult r;
+      bool cut = false;
       do {
+        if (length == args.max_steps) {
+          cut = true;
+          break;
+        }
         const Eigen::VectorXd a = args.policy == "zero"     ? Eigen::VectorXd::Zero(act.dim())
                                   : args.policy == "random" ? random_action()
                                                             : heuristic->Act(obs);
@@ -207,24 +267,32 @@ void Rollout(const RolloutArgs& args) {
         obs = r.observation;
         episode_return += r.reward;
         ++length;
-        if (csv.is_open()) {
+        if (csv_file) {
+          std::ostream& csv = csv_file->stream();
           csv << k << "," << length << "," << fmt::format("{:.17g}", r.reward) << ","
-              << r.terminated << "," << r.truncated;
+              << r.terminated << ","
+              << (r.truncated || (!r.terminated && length == args.max_steps));
           for (int i = 0; i < a.size(); ++i) csv << "," << fmt::format("{:.9g}", a(i));
           for (int i = 0; i < obs.size(); ++i) csv << "," << fmt::format("{:.17g}", obs(i));
           csv << "\n";
         }
       } while (!r.terminated && !r.truncated);
-      std::cout << fmt::format("{:>7} {:>14.4f} {:>7} {:>10}\n", k, episode_return, length,
-                               r.terminated ? "terminated" : "truncated");
+      check_csv();
+      report << fmt::format("{:>7} {:>14.4f} {:>7} {:>10}\n", k, episode_return, length,
+                            cut            ? "max-steps"
+                            : r.terminated ? "terminated"
+                                           : "truncated");
       return_sum += episode_return;
       length_sum += length;
     }
+    if (csv_file) csv_file->Commit();
+  } catch (const cli::FileError& e) {
+    Fail(fmt::format("mnemo env rollout: {}", e.what()), cli::kExitFailure);
   } catch (const std::exception& e) {
-    Fail(std::string("rollout failed: ") + e.what(), 1);
+    Fail(std::string("rollout failed: ") + e.what(), cli::kExitFailure);
   }
-  std::cout << fmt::format("mean return {:.4f}  mean length {:.1f}  over {} episodes\n",
-                           return_sum / args.episodes, length_sum / args.episodes, args.episodes);
+  report << fmt::format("mean return {:.4f}  mean length {:.1f}  over {} episodes\n",
+                        return_sum / args.episodes, length_sum / args.episodes, args.episodes);
 }
 
 }  // namespace
@@ -232,6 +300,12 @@ void Rollout(const RolloutArgs& args) {
 void AddEnvCommand(CLI::App& app) {
   CLI::App* env = app.add_subcommand("env", "The registered environments: list, describe, rollout");
   env->require_subcommand(1);
+  env->footer(
+      "The MuJoCo tasks read their XML files from $MNEMO_ASSETS_DIR if it is set, else from the\n"
+      "installed share/mnemo/mujoco beside the binary (<prefix>/bin/../share/mnemo/mujoco, after\n"
+      "`cmake --install`), else from the source tree's envs/mujoco/assets.\n"
+      "Exit status: 0 success; 1 an environment cannot be made (e.g. missing assets), a rollout\n"
+      "failed or --csv could not be written; 2 bad arguments.");
 
   auto list_json = std::make_shared<bool>(false);
   CLI::App* list = env->add_subcommand("list", "Every registered id with its dimensions");
@@ -246,7 +320,10 @@ void AddEnvCommand(CLI::App& app) {
   auto describe_args = std::make_shared<DescribeArgs>();
   CLI::App* describe = env->add_subcommand("describe", "Spaces, timing and the compiled model");
   describe->add_option("ID", describe_args->id, "Environment id, e.g. Hopper-v4")->required();
-  describe->add_option("--option,-o", describe_args->options, "A task option NAME=VALUE");
+  describe
+      ->add_option("--option,-o", describe_args->options,
+                   "A task option NAME=VALUE (one per -o, repeatable); numbers must be finite")
+      ->allow_extra_args(false);
   describe->add_flag("--json", describe_args->json, "Print JSON");
   describe->callback([describe_args] {
     Describe(describe_args->id, describe_args->options, describe_args->json);
@@ -259,11 +336,24 @@ void AddEnvCommand(CLI::App& app) {
       ->capture_default_str();
   rollout->add_option("--episodes", rollout_args->episodes, "Number of episodes")
       ->capture_default_str();
+  cli::AddSeedOption(*rollout, &rollout_args->seed,
+                     "Seed of the first episode (S + k for episode k), an integer in "
+                     "[0, 2^64 - 1]");
   rollout
-      ->add_option("--seed", rollout_args->seed, "Seed of the first episode (S + k for episode k)")
+      ->add_option("--max-steps", rollout_args->max_steps,
+                   "Cut an episode after this many steps, whatever the task's time limit (which "
+                   "-o max_episode_steps=0 removes)")
       ->capture_default_str();
-  rollout->add_option("--option,-o", rollout_args->options, "A task option NAME=VALUE");
-  rollout->add_option("--csv", rollout_args->csv_path, "Write every step to FILE");
+  rollout
+      ->add_option("--option,-o", rollout_args->options,
+                   "A task option NAME=VALUE (one per -o, repeatable); numbers must be finite; "
+                   "max_episode_steps=N (>= 0, 0: no time limit) overrides the task's limit")
+      ->allow_extra_args(false);
+  rollout
+      ->add_option("--csv", rollout_args->csv_path,
+                   "Write every step to FILE ('-': stdout); a regular file is replaced "
+                   "atomically once every episode is written")
+      ->check(cli::NonEmptyPath());
   rollout->callback([rollout_args] { Rollout(*rollout_args); });
 }
 

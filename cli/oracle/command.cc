@@ -8,41 +8,70 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
+#include <string>
 
+#include "cli/common/args.h"
+#include "cli/common/output_file.h"
 #include "cli/oracle/ops.h"
 #include "cli/oracle/oracle.h"
 
 namespace mnemo::oracle {
 namespace {
 
-constexpr int kCannotOpenFile = 2;
-
 struct OracleArgs {
   std::string input = "-";   // "-" is stdin
   std::string output = "-";  // "-" is stdout
 };
 
-[[noreturn]] void FailToOpen(std::string_view what, const std::string& path) {
-  std::cerr << fmt::format("mnemo oracle: cannot open {} file '{}': {}\n", what, path,
-                           std::strerror(errno));
-  throw CLI::RuntimeError(kCannotOpenFile);
+[[noreturn]] void Fail(const std::string& problem, int exit_code) {
+  cli::Fail(fmt::format("mnemo oracle: {}", problem), exit_code);
 }
 
 void Run(const OracleArgs& args) {
+  // Both paths are checked before the first request is read.
+  std::optional<cli::OutputTarget> target;
+  try {
+    cli::CheckInputPath("--input", args.input);
+    target = cli::ResolveOutput("--output", args.output);
+  } catch (const cli::FileError& e) {
+    Fail(e.what(), cli::kExitUsage);
+  }
+  // Writing the answers over the requests would destroy them (a symlink or hard link included;
+  // and `--output f < f`).
+  const std::optional<cli::FileId> input_id =
+      args.input == "-" ? cli::IdentifyFile("/dev/stdin") : cli::IdentifyFile(args.input);
+  if (input_id && target->id && *input_id == *target->id &&
+      target->mode != cli::OutputMode::kDirect)
+    Fail(fmt::format("--input '{}' and --output '{}' are the same file; the answers would replace "
+                     "the requests: give another --output",
+                     args.input == "-" ? "-" : args.input, args.output),
+         cli::kExitUsage);
+
   std::ifstream input_file;
-  std::ofstream output_file;
   if (args.input != "-") {
     input_file.open(args.input);
-    if (!input_file.is_open()) FailToOpen("input", args.input);
+    if (!input_file.is_open())
+      Fail(fmt::format("--input '{}': cannot open: {}", args.input, std::strerror(errno)),
+           cli::kExitUsage);
   }
-  if (args.output != "-") {
-    output_file.open(args.output);
-    if (!output_file.is_open()) FailToOpen("output", args.output);
+  std::optional<cli::OutputFile> output;
+  try {
+    output.emplace(*target);
+  } catch (const cli::FileError& e) {
+    Fail(e.what(), cli::kExitUsage);
   }
   std::istream& in = args.input == "-" ? std::cin : input_file;
-  std::ostream& out = args.output == "-" ? std::cout : output_file;
-  // Requests that fail are answered ok:false on `out`; the exit code stays 0.
-  RunOracle(in, out);
+  // Requests that fail are answered ok:false; the exit code stays 0. A lost answer is an error.
+  const bool written = RunOracle(in, output->stream());
+  try {
+    output->Commit();
+  } catch (const cli::FileError& e) {
+    Fail(e.what(), cli::kExitFailure);
+  }
+  if (!written) Fail(fmt::format("--output '{}': cannot write", args.output), cli::kExitFailure);
+  // (Commit above reports the reason of a lost answer; this is only a safety net.)
+  if (in.bad()) Fail(fmt::format("--input '{}': read error", args.input), cli::kExitFailure);
 }
 
 }  // namespace
@@ -67,10 +96,18 @@ void AddOracleCommand(CLI::App& app) {
   auto args = std::make_shared<OracleArgs>();
   CLI::App* oracle = app.add_subcommand(
       "oracle", "Answer JSON Lines requests with the reference operators (docs/oracle.md)");
-  oracle->add_option("--input", args->input, "Request file, one JSON object per line ('-': stdin)")
-      ->capture_default_str();
-  oracle->add_option("--output", args->output, "Response file ('-': stdout)")
-      ->capture_default_str();
+  oracle
+      ->add_option("--input", args->input,
+                   "Request file, one JSON object per line ('-': stdin); not a directory, not "
+                   "the --output file")
+      ->capture_default_str()
+      ->check(cli::NonEmptyPath());
+  oracle
+      ->add_option("--output", args->output,
+                   "Response file ('-': stdout). A regular file is replaced atomically at the end "
+                   "of input (symlinks written through); a device or FIFO is written line by line")
+      ->capture_default_str()
+      ->check(cli::NonEmptyPath());
   oracle->footer(OpTable());
   oracle->callback([args] { Run(*args); });
 }

@@ -10,8 +10,11 @@ class App;
 
 namespace mnemo::oracle {
 
-// `mnemo oracle [--input FILE] [--output FILE]`. On a file that cannot be opened the callback
-// prints the reason to stderr and throws CLI::RuntimeError (exit code 2).
+// `mnemo oracle [--input FILE] [--output FILE]`. Both paths are checked before the first request:
+// an input that is missing, unreadable or a directory, an unusable output
+// (cli/common/output_file.h) and an output that is the input file are refused with the reason on
+// stderr (exit code 2). An answer that cannot be written (ENOSPC, EPIPE, ...) stops the stream with
+// exit code 1.
 void AddOracleCommand(CLI::App& app);
 
 // The op table printed by `mnemo oracle --help`.

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <limits>
 
-#include "reference/errors.h"
+#include "core/errors.h"
 
 namespace mnemo::oracle {
 namespace {

@@ -7,13 +7,14 @@
 #include <fmt/format.h>
 
 #include <array>
+#include <string>
 #include <vector>
 
 #include "cli/oracle/oracle.h"
+#include "core/errors.h"
 #include "reference/adaptive_gate.h"
 #include "reference/categorical_fusion.h"
 #include "reference/diag_gaussian.h"
-#include "reference/errors.h"
 #include "reference/gaussian_barycenter.h"
 #include "reference/gaussian_kl.h"
 #include "reference/gaussian_prox.h"
@@ -113,6 +114,14 @@ void AddSinkhornReport(const SinkhornResult& result, Json& response) {
   response["iterations"] = result.iterations;
   response["marginal_error"] = result.marginal_error;
   response["converged"] = result.converged;
+}
+
+// A numerical outcome that leaves no valid answer (a prox search out of the range of doubles, a
+// fused Gaussian with σ̃ = 0, a plan without mass): answered ok:false with "<field>: <problem>".
+// NonFiniteOutput is the oracle's type for results that cannot be printed; HandleLine answers it
+// with its message verbatim, without the "internal error" of a bug.
+[[noreturn]] void FailNumerically(std::string_view field, std::string_view problem) {
+  throw NonFiniteOutput(std::string(field), fmt::format("{}: {}", field, problem));
 }
 
 SampleTransport ParseSampleTransport(std::string_view name, std::string_view field) {
@@ -274,6 +283,8 @@ Json GaussianProxOp(const Json& request) {
   const ProxKL direction = ParseProxKL(ReadString(request, "kl", ToString(ProxKL::kForward)), "kl");
 
   const GaussianProxResult result = GaussianProx(hist, anchor, rho, direction);
+  if (!result.converged)
+    FailNumerically("std", fmt::format("no minimiser found ({})", result.message));
   Json response = Json::object();
   response["mean"] = ToJson(result.minimiser.mean);
   response["std"] = ToJson(result.minimiser.std);
@@ -310,10 +321,12 @@ Json CategoricalFuseOp(const Json& request) {
   RequireSizeOf(p_hist, p.size(), "p_hist", "the size of p");
 
   const CategoricalFusionResult result = CategoricalFuse(p, p_hist, options);
+  if (!result.valid) FailNumerically("fused", result.message);
   Json response = Json::object();
   response["fused"] = ToJson(result.fused);
   response["plan"] = ToJson(result.sinkhorn.plan);
   AddSinkhornReport(result.sinkhorn, response);
+  response["message"] = result.sinkhorn.message;
   return response;
 }
 
@@ -324,6 +337,7 @@ Json GaussianSampleFuseOp(const Json& request) {
   options.transport =
       ParseSampleTransport(ReadString(request, "transport", "as_written"), "transport");
   options.ddof = ReadInt(request, "ddof", options.ddof);
+  options.std_floor = ReadDouble(request, "std_floor", options.std_floor);
   options.Validate();
 
   const Eigen::MatrixXd samples_a = ReadMatrix(request, "samples_a");
@@ -337,12 +351,15 @@ Json GaussianSampleFuseOp(const Json& request) {
   RequireCols(samples_b, samples_a.cols(), "samples_b", "the row size of samples_a");
 
   const GaussianSampleFusionResult result = GaussianSampleFuse(samples_a, samples_b, options);
+  if (!result.valid) FailNumerically("std", result.message);
   Json response = Json::object();
   response["mean"] = ToJson(result.fused.mean);
   response["std"] = ToJson(result.fused.std);
   response["transported"] = ToJson(result.transported);
   response["plan"] = ToJson(result.sinkhorn.plan);
   AddSinkhornReport(result.sinkhorn, response);
+  response["message"] = result.sinkhorn.message;
+  response["floored"] = result.floored;
   return response;
 }
 
@@ -373,9 +390,11 @@ constexpr std::array kOps = {
     Op{"sinkhorn", "a b cost epsilon max_iter tol domain",
        "plan transport_cost objective iterations marginal_error converged message", SinkhornOp},
     Op{"categorical_fuse", "p p_hist epsilon max_iter tol domain",
-       "fused plan iterations marginal_error converged", CategoricalFuseOp},
-    Op{"gaussian_sample_fuse", "samples_a samples_b epsilon transport ddof max_iter tol domain",
-       "mean std transported plan iterations marginal_error converged", GaussianSampleFuseOp},
+       "fused plan iterations marginal_error converged message", CategoricalFuseOp},
+    Op{"gaussian_sample_fuse",
+       "samples_a samples_b epsilon transport ddof std_floor max_iter tol domain",
+       "mean std transported plan iterations marginal_error converged message floored",
+       GaussianSampleFuseOp},
     Op{"ops", "(none)", "ops version mnemo_version", ListOps},
 };
 

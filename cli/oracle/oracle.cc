@@ -9,7 +9,7 @@
 
 #include "cli/oracle/json_io.h"
 #include "cli/oracle/ops.h"
-#include "reference/errors.h"
+#include "core/errors.h"
 
 #ifndef MNEMO_VERSION
 #define MNEMO_VERSION "unknown"
@@ -135,14 +135,16 @@ std::string HandleLine(std::string_view line) {
   }
 }
 
-void RunOracle(std::istream& in, std::ostream& out) {
+bool RunOracle(std::istream& in, std::ostream& out) {
   std::string line;
   while (std::getline(in, line)) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (IsBlank(line)) continue;
     // Flushed per line so that a client can write a request and wait for its answer.
     out << HandleLine(line) << '\n' << std::flush;
+    if (!out) return false;  // an answer was lost (full disk, closed pipe): stop here
   }
+  return true;
 }
 
 }  // namespace mnemo::oracle

@@ -25,7 +25,8 @@ std::string_view MnemoVersion();
 std::string HandleLine(std::string_view line);
 
 // Answers every non-blank line of `in` on `out`, flushing after each answer, until end of input.
-// A trailing '\r' is dropped from each line (CRLF input).
-void RunOracle(std::istream& in, std::ostream& out);
+// A trailing '\r' is dropped from each line (CRLF input). Returns false, at once, when an answer
+// could not be written (`out` failed); true at the end of input.
+bool RunOracle(std::istream& in, std::ostream& out);
 
 }  // namespace mnemo::oracle

@@ -4,7 +4,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "envs/errors.h"
+#include "core/errors.h"
+#include "envs/builtin_envs.h"
 #include "envs/registry.h"
 
 namespace mnemo::envs {
@@ -225,16 +226,20 @@ void BipedalWalker::CreateWalker() {
     const int i = side == 0 ? -1 : 1;
     b2BodyDef bd;
     bd.type = b2_dynamicBody;
-    bd.angle = static_cast<float>(i * 0.05);
+    bd.angle = static_cast<float>(i * kLegInitialAngle);
     bd.position = Vec(init_x, init_y - kLegH / 2 - kLegDown);
     b2Body* upper = world_->CreateBody(&bd);
     upper->CreateFixture(&upper_fd);
 
-    b2RevoluteJointDef hip;  // referenceAngle 0; anchors as listed, not Initialize()
+    // Anchors as listed, not Initialize(). referenceAngle = angle_B − angle_A at creation, what
+    // pybox2d's joint definition sets when none is passed (§14.2): i·0.05 at the hips (the hull
+    // is at 0), 0 at the knees (both leg parts at i·0.05). Joint angles and limits count from it.
+    b2RevoluteJointDef hip;
     hip.bodyA = hull_;
     hip.bodyB = upper;
     hip.localAnchorA = Vec(0, kLegDown);
     hip.localAnchorB = Vec(0, kLegH / 2);
+    hip.referenceAngle = upper->GetAngle() - hull_->GetAngle();
     hip.enableMotor = true;
     hip.enableLimit = true;
     hip.maxMotorTorque = static_cast<float>(kMotorsTorque);
@@ -253,6 +258,7 @@ void BipedalWalker::CreateWalker() {
     knee.bodyB = lower;
     knee.localAnchorA = Vec(0, -kLegH / 2);
     knee.localAnchorB = Vec(0, kLegH / 2);
+    knee.referenceAngle = lower->GetAngle() - upper->GetAngle();
     knee.enableMotor = true;
     knee.enableLimit = true;
     knee.maxMotorTorque = static_cast<float>(kMotorsTorque);
@@ -383,11 +389,12 @@ std::unique_ptr<Env> MakeBipedalWalker(OptionReader& reader, bool hardcore, cons
 
 }  // namespace
 
-MNEMO_REGISTER_ENV({"BipedalWalker-v3", 1600, 300.0, "box2d", [](OptionReader& r) {
-                      return MakeBipedalWalker(r, false, "BipedalWalker-v3");
-                    }});
-MNEMO_REGISTER_ENV({"BipedalWalkerHardcore-v3", 2000, 300.0, "box2d", [](OptionReader& r) {
-                      return MakeBipedalWalker(r, true, "BipedalWalkerHardcore-v3");
-                    }});
+void RegisterBipedalWalker() {
+  RegisterEnv({"BipedalWalker-v3", 1600, 300.0, "box2d",
+               [](OptionReader& r) { return MakeBipedalWalker(r, false, "BipedalWalker-v3"); }});
+  RegisterEnv({"BipedalWalkerHardcore-v3", 2000, 300.0, "box2d", [](OptionReader& r) {
+                 return MakeBipedalWalker(r, true, "BipedalWalkerHardcore-v3");
+               }});
+}
 
 }  // namespace mnemo::envs

@@ -2,8 +2,10 @@
 // Box2D 2.3 → 2.4 notes §17.2).
 //   world     gravity (0, −10), step 1/50 s with 180 velocity / 60 position iterations, sleeping
 //             allowed; a hull (density 5) and two legs of an upper (density 1) and a lower part
-//             (density 1), joined by four motorised revolute joints (referenceAngle 0, the spec's
-//             non-coincident local anchors); walker fixtures category 0x20 / mask 0x01, so they
+//             (density 1), created at angle i·0.05 for leg i = −1, +1 and joined by four
+//             motorised revolute joints with the spec's non-coincident local anchors and
+//             referenceAngle = angle_B − angle_A at creation (pybox2d's default, §14.2): i·0.05 at
+//             the hips, 0 at the knees; walker fixtures category 0x20 / mask 0x01, so they
 //             touch only the terrain (category 0x01): 199 two-sided edges (friction 2.5) and, with
 //             hardcore, stumps, stairs and pit walls (static quads, friction 2.5).
 //   action (4) = hip(−1), knee(−1), hip(+1), knee(+1) in [−1, 1]: joint j gets motorSpeed
@@ -11,6 +13,9 @@
 //             1).
 //   observation (24, float32) = hull angle, 0.04·ω, 0.12·vx, 0.08·vy, then per leg (−1, +1): hip
 //             angle, hip speed/4, knee angle + 1, knee speed/6, lower-leg ground contact (0/1);
+//             joint angles are Box2D's, angle_B − angle_A − referenceAngle, so the hip angle of
+//             leg i is (upper-leg angle − hull angle) − i·0.05, and the hip limits [−0.8, 1.1]
+//             allow the upper leg [−0.8 + i·0.05, 1.1 + i·0.05] relative to the hull;
 //             then 10 lidar fractions in [0, 1] (rays from the hull origin, 160/30 m long, at
 //             angles 1.5·k/10 from straight down towards +x; closest terrain hit, 1 = no hit).
 //   reward  = Δshaping − Σ_j 0.00035·80·clip(|a_j|, 0, 1), shaping = 130·x_hull/30 − 5·|hull
@@ -34,7 +39,7 @@
 //    step's setters. 2.4.1's setters wake only when the value changes, and 2.4.1's SetAwake(true)
 //    always resets the timer; so each step this env wakes exactly the walker bodies that are
 //    asleep, as 2.3 did. Left over: a setter whose value changed resets the timer in 2.4.1.
-//  - Random numbers come from EnvRng (mt19937_64), not numpy's PCG64 (§0 "RNG"): same
+//  - Random numbers come from Rng (mt19937_64), not numpy's PCG64 (§0 "RNG"): same
 //    distributions, other terrains for the same seed number. Clouds (rendering only) are not drawn.
 //  - A new b2World per reset (Gymnasium reuses one and destroys the bodies), so a seed gives the
 //    same trajectory whatever ran before. No rendering. Step before the first Reset throws.
@@ -47,9 +52,9 @@
 #include <string>
 #include <vector>
 
+#include "core/rng.h"
 #include "envs/env.h"
 #include "envs/options.h"
-#include "envs/rng.h"
 
 namespace mnemo::envs {
 
@@ -72,6 +77,12 @@ inline constexpr double kTerrainHeight = 400.0 / kScale / 4.0;
 inline constexpr int kTerrainGrass = 10;
 inline constexpr int kTerrainStartpad = 20;
 inline constexpr double kFriction = 2.5;
+// Leg i (−1, +1) is created at angle i·kLegInitialAngle, so its hip's referenceAngle is
+// i·kLegInitialAngle: HipReference(side) for side 0 (leg −1) and 1 (leg +1).
+inline constexpr double kLegInitialAngle = 0.05;
+inline constexpr double HipReference(int side) {
+  return (side == 0 ? -1.0 : 1.0) * kLegInitialAngle;
+}
 // The far end: x_hull beyond it ends the episode.
 inline constexpr double kTerrainEnd = (kTerrainLength - kTerrainGrass) * kTerrainStep;
 }  // namespace bipedal
@@ -144,7 +155,7 @@ class BipedalWalker : public Env {
   BipedalWalkerOptions options_;
   std::string id_;
   Space observation_space_, action_space_;
-  EnvRng rng_{0};
+  Rng rng_{0};
   ContactListener listener_{*this};
   std::unique_ptr<b2World> world_;
   b2Body* hull_ = nullptr;

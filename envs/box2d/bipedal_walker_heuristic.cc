@@ -5,6 +5,9 @@
 #include <memory>
 #include <numbers>
 
+#include "envs/box2d/bipedal_walker.h"
+#include "envs/builtin_envs.h"
+
 namespace mnemo::envs {
 
 namespace {
@@ -12,7 +15,9 @@ namespace {
 constexpr double kLink = 34.0 / 30.0;  // hip–knee and knee–foot distance (LEG_H)
 
 // The observation of one leg (bipedal_walker.h): hip angle, hip speed/4, knee angle + 1,
-// knee speed/6, lower-leg contact, at offset 4 (leg −1) or 9 (leg +1).
+// knee speed/6, lower-leg contact, at offset 4 (leg −1) or 9 (leg +1). `hip` here is the thigh's
+// angle relative to the hull: the observed hip angle counts from the joint's reference angle
+// i·0.05, which is added back (the knee's reference is 0).
 struct Leg {
   double hip, hip_speed, knee, knee_speed;
   bool contact;
@@ -20,7 +25,8 @@ struct Leg {
 
 Leg ReadLeg(const Eigen::VectorXd& o, int side) {
   const int b = 4 + 5 * side;
-  return {o(b), 4.0 * o(b + 1), o(b + 2) - 1.0, 6.0 * o(b + 3), o(b + 4) > 0.5};
+  return {o(b) + bipedal::HipReference(side), 4.0 * o(b + 1), o(b + 2) - 1.0, 6.0 * o(b + 3),
+          o(b + 4) > 0.5};
 }
 
 struct JointTargets {
@@ -87,7 +93,8 @@ Eigen::VectorXd BipedalWalkerHeuristic::Act(const Eigen::VectorXd& o) {
   return a.cwiseMax(-1.0).cwiseMin(1.0);
 }
 
-MNEMO_REGISTER_HEURISTIC("BipedalWalker-v3",
-                         [] { return std::make_unique<BipedalWalkerHeuristic>(); });
+void RegisterBipedalWalkerHeuristics() {
+  RegisterHeuristic("BipedalWalker-v3", [] { return std::make_unique<BipedalWalkerHeuristic>(); });
+}
 
 }  // namespace mnemo::envs

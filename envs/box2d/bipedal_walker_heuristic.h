@@ -34,13 +34,20 @@ namespace mnemo::envs {
 // 150·time-out rate − 0.03·mean steps. The result stands longer on each foot (29 % of the cycle),
 // holds the hull slightly nose-down (a lean it keeps without drifting) with a stiffer pitch servo,
 // and runs a little slower (~3.7 m/s).
-// Measured (normal terrain, Make("BipedalWalker-v3"), Reset(seed)):
-//   seeds 0–199:     200 reach the far end, 0 falls, 0 time-outs; return mean 336.6, min 335.6;
-//                    1152 steps on average, at most 1166 of the 1600 allowed (seed 0: 1152 steps,
-//                    return 336.9).
-//   seeds 2000–2999: 1000 reach the far end, 0 falls; return mean 336.6, min 335.5; at most 1170
+// The gait was tuned when the env's hip joints had referenceAngle 0; since they follow pybox2d's
+// i·0.05 (bipedal_walker.h), it adds i·0.05 back to each observed hip angle to get the thigh's
+// angle relative to the hull, which is what its kinematics use: the same physical state gives the
+// same action as before. What changed physically is the hip range, now [−0.8, 1.1] + i·0.05 (0.05
+// less reach ahead for leg −1, 0.05 more for leg +1). Without that correction seeds 0–199 give 2
+// falls.
+// Measured (normal terrain, Make("BipedalWalker-v3"), Reset(seed), `mnemo env rollout`):
+//   seeds 0–199:     200 reach the far end, 0 falls, 0 time-outs; return mean 336.5, min 335.75;
+//                    1152.6 steps on average, at most 1164 of the 1600 allowed (seed 0: 1146
+//                    steps, return 337.2).
+//   seeds 2000–2999: 1000 reach the far end, 0 falls; return mean 336.6, min 335.45; at most 1171
 //                    steps.
-//   with N(0, 0.1²) action noise, seeds 0–199: 19 falls (the old parameters: all 200 fall).
+//   with N(0, 0.1²) noise on every action (Rng(1000 + seed).Normal(), then clipped to [−1, 1]),
+//   seeds 0–199: 33 falls (31 with the former referenceAngle 0; the old parameters: all 200 fall).
 // The digits below are exactly the ones measured: a walk is chaotic, rounded values would give
 // other trajectories. (Hardcore terrain is beyond this gait: it has no look-ahead for stumps,
 // stairs or pits.)

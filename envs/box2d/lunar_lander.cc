@@ -6,7 +6,8 @@
 #include <numbers>
 #include <utility>
 
-#include "envs/errors.h"
+#include "core/errors.h"
+#include "envs/builtin_envs.h"
 #include "envs/registry.h"
 
 namespace mnemo::envs {
@@ -70,13 +71,13 @@ void LunarLanderOptions::Read(OptionReader& reader) {
 
 void LunarLanderOptions::Validate(const std::string& id) const {
   if (!(gravity > -12.0 && gravity < 0.0))
-    ThrowInvalid(id + " option gravity", "must be in (-12, 0) (got " + FormatValue(gravity) + ")");
+    ThrowInvalid(id + " option gravity", "must be in (-12, 0) (got " + FormatNumber(gravity) + ")");
   if (!(wind_power >= 0.0 && wind_power <= 20.0))
     ThrowInvalid(id + " option wind_power",
-                 "must be in [0, 20] (got " + FormatValue(wind_power) + ")");
+                 "must be in [0, 20] (got " + FormatNumber(wind_power) + ")");
   if (!(turbulence_power >= 0.0 && turbulence_power <= 2.0))
     ThrowInvalid(id + " option turbulence_power",
-                 "must be in [0, 2] (got " + FormatValue(turbulence_power) + ")");
+                 "must be in [0, 2] (got " + FormatNumber(turbulence_power) + ")");
 }
 
 LunarLander::LunarLander(const LunarLanderOptions& options, std::string id)
@@ -187,7 +188,9 @@ void LunarLander::BuildWorld() {
     joint.bodyB = legs_[k];
     joint.localAnchorA = Vec(0.0, 0.0);
     joint.localAnchorB = Vec(i * C::kLegAway, C::kLegDown);  // not coincident at creation
-    joint.referenceAngle = 0.0f;
+    // angle_B − angle_A at creation (i·0.05), as pybox2d's joint definition sets it when none is
+    // passed (§15.2.6): the limits below count from it.
+    joint.referenceAngle = legs_[k]->GetAngle() - lander_->GetAngle();
     joint.enableMotor = true;
     joint.enableLimit = true;
     joint.maxMotorTorque = static_cast<float>(C::kLegSpringTorque);
@@ -358,10 +361,12 @@ std::unique_ptr<Env> MakeLunarLander(OptionReader& reader, const std::string& id
 
 }  // namespace
 
-MNEMO_REGISTER_ENV({"LunarLander-v2", 1000, 200.0, "box2d",
-                    [](OptionReader& r) { return MakeLunarLander(r, "LunarLander-v2", false); }});
-MNEMO_REGISTER_ENV({"LunarLanderContinuous-v2", 1000, 200.0, "box2d", [](OptionReader& r) {
-                      return MakeLunarLander(r, "LunarLanderContinuous-v2", true);
-                    }});
+void RegisterLunarLander() {
+  RegisterEnv({"LunarLander-v2", 1000, 200.0, "box2d",
+               [](OptionReader& r) { return MakeLunarLander(r, "LunarLander-v2", false); }});
+  RegisterEnv({"LunarLanderContinuous-v2", 1000, 200.0, "box2d", [](OptionReader& r) {
+                 return MakeLunarLander(r, "LunarLanderContinuous-v2", true);
+               }});
+}
 
 }  // namespace mnemo::envs

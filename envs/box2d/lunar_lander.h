@@ -11,9 +11,11 @@
 //   lander: polygon LANDER_POLY/30, density 5, friction 0.1, category 0x10, mask 0x01, at
 //         (10, 40/3), pushed at reset by the force (U(±1000), U(±1000)) for the first step.
 //   legs: boxes of half-extents (2/30, 8/30), density 1, category 0x20, mask 0x01, at
-//         (10 ∓ 2/3, 40/3), angle ±0.05, revolute joints with the non-coincident local anchors
+//         (10 ∓ 2/3, 40/3), angle i·0.05, revolute joints with the non-coincident local anchors
 //         (0,0) / (i·2/3, 0.6), motor 0.3·i rad/s capped at 40 N·m, limits [0.4, 0.9] (i = −1,
-//         legs[0]) and [−0.9, −0.4] (i = +1, legs[1]).
+//         legs[0]) and [−0.9, −0.4] (i = +1, legs[1]) counted from referenceAngle = i·0.05 (leg
+//         angle − lander angle at creation, pybox2d's default): the leg's angle relative to the
+//         lander stays in [0.35, 0.85] (legs[0]) and [−0.85, −0.35] (legs[1]).
 //   wind (enable_wind, neither leg touching): force tanh(sin(0.02k) + sin(0.01πk))·wind_power
 //         along +x and torque tanh(sin(0.02j) + sin(0.01πj))·turbulence_power, k, j += 1 a step.
 //   engines: impulses with the dispersion d0, d1 ~ U(−1, 1)/30 drawn every step (§15.3).
@@ -43,7 +45,7 @@
 //   2. wind_power outside [0, 20] and turbulence_power outside [0, 2] are rejected
 //      (InvalidArgument); Gymnasium only warns there. gravity outside (−12, 0) is rejected as
 //      Gymnasium asserts. Non-finite values are rejected too.
-//   3. Random numbers come from EnvRng (mt19937_64), not numpy's PCG64: same distributions, other
+//   3. Random numbers come from Rng (mt19937_64), not numpy's PCG64: same distributions, other
 //      draws (spec §0).
 //   4. Box2D 2.4.1 instead of pybox2d's Box2D 2.3.0: edges are two-sided (SetTwoSided), revolute
 //      joint limits are solved as separate constraints (§17.2.2) ⇒ small numerical differences.
@@ -60,9 +62,9 @@
 #include <optional>
 #include <string>
 
+#include "core/rng.h"
 #include "envs/env.h"
 #include "envs/options.h"
-#include "envs/rng.h"
 
 namespace mnemo::envs {
 
@@ -139,7 +141,7 @@ class LunarLander : public Env {
   LunarLanderOptions options_;
   std::string id_;
   Space observation_space_, action_space_;
-  EnvRng rng_;
+  Rng rng_;
   bool first_reset_pending_ = false;  // the constructor's Reset(0) does not count
 
   std::unique_ptr<ContactListener> listener_;

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <memory>
 
+#include "envs/builtin_envs.h"
+
 namespace mnemo::envs {
 namespace {
 
@@ -101,9 +103,10 @@ Eigen::VectorXd LunarLanderHeuristic::Act(const Eigen::VectorXd& observation) {
   return Eigen::VectorXd::Constant(1, action);
 }
 
-MNEMO_REGISTER_HEURISTIC("LunarLander-v2",
-                         [] { return std::make_unique<LunarLanderHeuristic>(false); });
-MNEMO_REGISTER_HEURISTIC("LunarLanderContinuous-v2",
-                         [] { return std::make_unique<LunarLanderHeuristic>(true); });
+void RegisterLunarLanderHeuristics() {
+  RegisterHeuristic("LunarLander-v2", [] { return std::make_unique<LunarLanderHeuristic>(false); });
+  RegisterHeuristic("LunarLanderContinuous-v2",
+                    [] { return std::make_unique<LunarLanderHeuristic>(true); });
+}
 
 }  // namespace mnemo::envs

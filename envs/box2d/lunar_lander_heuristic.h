@@ -23,10 +23,11 @@
 // dominates (|u| > 0.5 and |u| ≥ p), else the main engine when p > 0.5, else a small attitude
 // correction (|u| > 0.3), else noop. The bang-bang main engine switches at a fixed velocity error
 // whatever the gravity, so it needs no integral.
-// Measured, seeds 0..499, default options: discrete 500/500 landed at rest, mean return 251.9;
-// continuous 499/500 (one hover into the time limit), mean 263.1. Seeds 0..99: gravity −5:
-// 100/100 and 95/100; gravity −11.5: 100/100 and 100/100. It does not model wind: with
-// enable_wind (15, 1.5) only 42/100 and 73/100 land (means 65 and 140).
+// Measured, seeds 0..499, default options: discrete 500/500 landed at rest, mean return 254.7
+// (min 198.3); continuous 500/500, mean 264.7 (min 151.3). Seeds 0..99: gravity −5: 99/100 and
+// 99/100 (one hover into the time limit each); gravity −11.5: 100/100 and 100/100. It does not
+// model wind: with enable_wind (15, 1.5) only 58/100 and 79/100 land (means 107 and 152).
+// (With the legs' former referenceAngle 0: 500/500, mean 251.9 and 499/500, mean 263.1.)
 #pragma once
 
 #include <Eigen/Core>

@@ -1,11 +1,12 @@
 #include "envs/classic/cart_pole.h"
+#include "envs/builtin_envs.h"
 
 #include <cmath>
 #include <limits>
 #include <numbers>
 
-#include "envs/classic/float32.h"
-#include "envs/errors.h"
+#include "core/float32.h"
+#include "core/errors.h"
 #include "envs/registry.h"
 
 namespace mnemo::envs {
@@ -97,9 +98,11 @@ std::unique_ptr<Env> MakeCartPole(OptionReader& reader, int version) {
 
 }  // namespace
 
-MNEMO_REGISTER_ENV({"CartPole-v1", 500, 475.0, "classic",
+void RegisterCartPole() {
+  RegisterEnv({"CartPole-v1", 500, 475.0, "classic",
                     [](OptionReader& r) { return MakeCartPole(r, 1); }});
-MNEMO_REGISTER_ENV({"CartPole-v0", 200, 195.0, "classic",
+  RegisterEnv({"CartPole-v0", 200, 195.0, "classic",
                     [](OptionReader& r) { return MakeCartPole(r, 0); }});
+}
 
 }  // namespace mnemo::envs

@@ -25,7 +25,7 @@
 
 #include "envs/env.h"
 #include "envs/options.h"
-#include "envs/rng.h"
+#include "core/rng.h"
 
 namespace mnemo::envs {
 
@@ -70,7 +70,7 @@ class CartPole : public Env {
   CartPoleOptions options_;
   bool euler_ = true;
   Space observation_space_, action_space_;
-  EnvRng rng_;
+  Rng rng_;
   Eigen::Vector4d state_ = Eigen::Vector4d::Zero();
 };
 

@@ -1,10 +1,11 @@
 #include "envs/classic/mountain_car_continuous.h"
+#include "envs/builtin_envs.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "envs/classic/float32.h"
-#include "envs/errors.h"
+#include "core/float32.h"
+#include "core/errors.h"
 #include "envs/registry.h"
 
 namespace mnemo::envs {
@@ -74,6 +75,8 @@ std::unique_ptr<Env> MakeMountainCarContinuous(OptionReader& reader) {
 
 }  // namespace
 
-MNEMO_REGISTER_ENV({"MountainCarContinuous-v0", 999, 90.0, "classic", MakeMountainCarContinuous});
+void RegisterMountainCarContinuous() {
+  RegisterEnv({"MountainCarContinuous-v0", 999, 90.0, "classic", MakeMountainCarContinuous});
+}
 
 }  // namespace mnemo::envs

@@ -20,7 +20,7 @@
 
 #include "envs/env.h"
 #include "envs/options.h"
-#include "envs/rng.h"
+#include "core/rng.h"
 
 namespace mnemo::envs {
 
@@ -60,7 +60,7 @@ class MountainCarContinuous : public Env {
  private:
   MountainCarContinuousOptions options_;
   Space observation_space_, action_space_;
-  EnvRng rng_;
+  Rng rng_;
   double position_ = 0.0, velocity_ = 0.0;
 };
 

@@ -1,10 +1,11 @@
 #include "envs/classic/pendulum.h"
+#include "envs/builtin_envs.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "envs/classic/float32.h"
-#include "envs/errors.h"
+#include "core/float32.h"
+#include "core/errors.h"
 #include "envs/registry.h"
 
 namespace mnemo::envs {
@@ -20,7 +21,7 @@ Pendulum::Pendulum(const PendulumOptions& options)
                                     DType::kFloat32)),
       action_space_(Space::Box(1, -kMaxTorque, kMaxTorque, DType::kFloat32)) {
   if (!std::isfinite(options.g))
-    ThrowInvalid(id() + " option g", "must be finite (got " + FormatValue(options.g) + ")");
+    ThrowInvalid(id() + " option g", "must be finite (got " + FormatNumber(options.g) + ")");
 }
 
 double Pendulum::AngleNormalize(double x) {
@@ -56,10 +57,10 @@ Eigen::VectorXd Pendulum::Reset(std::optional<std::uint64_t> seed,
                                 const PendulumResetOptions& bounds) {
   if (!std::isfinite(bounds.x_init))
     ThrowInvalid(id() + " reset option x_init",
-                 "must be finite (got " + FormatValue(bounds.x_init) + ")");
+                 "must be finite (got " + FormatNumber(bounds.x_init) + ")");
   if (!std::isfinite(bounds.y_init))
     ThrowInvalid(id() + " reset option y_init",
-                 "must be finite (got " + FormatValue(bounds.y_init) + ")");
+                 "must be finite (got " + FormatNumber(bounds.y_init) + ")");
   if (seed) rng_.Seed(*seed);
   // high = [x_init, y_init], low = −high, one uniform draw per coordinate, θ first.
   theta_ = rng_.Uniform(-bounds.x_init, bounds.x_init);
@@ -105,6 +106,8 @@ std::unique_ptr<Env> MakePendulum(OptionReader& reader) {
 
 }  // namespace
 
-MNEMO_REGISTER_ENV({"Pendulum-v1", 200, std::nullopt, "classic", MakePendulum});
+void RegisterPendulum() {
+  RegisterEnv({"Pendulum-v1", 200, std::nullopt, "classic", MakePendulum});
+}
 
 }  // namespace mnemo::envs

@@ -21,7 +21,7 @@
 
 #include "envs/env.h"
 #include "envs/options.h"
-#include "envs/rng.h"
+#include "core/rng.h"
 
 namespace mnemo::envs {
 
@@ -69,7 +69,7 @@ class Pendulum : public Env {
  private:
   PendulumOptions options_;
   Space observation_space_, action_space_;
-  EnvRng rng_;
+  Rng rng_;
   double theta_ = 0.0, theta_dot_ = 0.0;
 };
 

@@ -1,8 +1,9 @@
 #include "envs/mujoco/half_cheetah.h"
+#include "envs/builtin_envs.h"
 
 #include <limits>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "envs/mujoco/register_versions.h"
 
 namespace mnemo::envs {
@@ -64,11 +65,6 @@ StepResult HalfCheetah::StepTask(const Eigen::VectorXd& action) {
   return result;
 }
 
-namespace {
-
-[[maybe_unused]] const bool kRegistered =
-    RegisterMujocoVersions<HalfCheetah, HalfCheetahOptions>("HalfCheetah", 1000, 4800.0);
-
-}  // namespace
+void RegisterHalfCheetah() { RegisterMujocoVersions<HalfCheetah, HalfCheetahOptions>("HalfCheetah", 1000, 4800.0); }
 
 }  // namespace mnemo::envs

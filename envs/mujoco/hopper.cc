@@ -1,6 +1,7 @@
 #include "envs/mujoco/hopper.h"
+#include "envs/builtin_envs.h"
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "envs/mujoco/register_versions.h"
 
 namespace mnemo::envs {
@@ -59,11 +60,6 @@ StepResult Hopper::StepTask(const Eigen::VectorXd& action) {
   return StepPlanarWalker(action, options_, [this] { return IsHealthy(); });
 }
 
-namespace {
-
-[[maybe_unused]] const bool kRegistered =
-    RegisterMujocoVersions<Hopper, HopperOptions>("Hopper", 1000, 3800.0);
-
-}  // namespace
+void RegisterHopper() { RegisterMujocoVersions<Hopper, HopperOptions>("Hopper", 1000, 3800.0); }
 
 }  // namespace mnemo::envs

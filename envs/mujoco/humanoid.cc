@@ -1,9 +1,10 @@
 #include "envs/mujoco/humanoid.h"
+#include "envs/builtin_envs.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "envs/mujoco/register_versions.h"
 
 namespace mnemo::envs {
@@ -170,11 +171,6 @@ StepResult Humanoid::StepTask(const Eigen::VectorXd& action) {
   return result;
 }
 
-namespace {
-
-[[maybe_unused]] const bool kRegistered =
-    RegisterMujocoVersions<Humanoid, HumanoidOptions>("Humanoid", 1000, std::nullopt);
-
-}  // namespace
+void RegisterHumanoid() { RegisterMujocoVersions<Humanoid, HumanoidOptions>("Humanoid", 1000, std::nullopt); }
 
 }  // namespace mnemo::envs

@@ -1,8 +1,9 @@
 #include "envs/mujoco/humanoid_standup.h"
+#include "envs/builtin_envs.h"
 
 #include <algorithm>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "envs/mujoco/register_versions.h"
 
 namespace mnemo::envs {
@@ -87,12 +88,6 @@ StepResult HumanoidStandup::StepTask(const Eigen::VectorXd& action) {
   return result;
 }
 
-namespace {
-
-[[maybe_unused]] const bool kRegistered =
-    RegisterMujocoVersions<HumanoidStandup, HumanoidStandupOptions>(
-        "HumanoidStandup", 1000, std::nullopt);
-
-}  // namespace
+void RegisterHumanoidStandup() { RegisterMujocoVersions<HumanoidStandup, HumanoidStandupOptions>( "HumanoidStandup", 1000, std::nullopt); }
 
 }  // namespace mnemo::envs

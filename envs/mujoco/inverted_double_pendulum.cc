@@ -1,8 +1,9 @@
 #include "envs/mujoco/inverted_double_pendulum.h"
+#include "envs/builtin_envs.h"
 
 #include <limits>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "envs/mujoco/register_versions.h"
 
 namespace mnemo::envs {
@@ -78,12 +79,6 @@ StepResult InvertedDoublePendulum::StepTask(const Eigen::VectorXd& action) {
   return result;
 }
 
-namespace {
-
-[[maybe_unused]] const bool kRegistered =
-    RegisterMujocoVersions<InvertedDoublePendulum, InvertedDoublePendulumOptions>(
-        "InvertedDoublePendulum", 1000, 9100.0);
-
-}  // namespace
+void RegisterInvertedDoublePendulum() { RegisterMujocoVersions<InvertedDoublePendulum, InvertedDoublePendulumOptions>( "InvertedDoublePendulum", 1000, 9100.0); }
 
 }  // namespace mnemo::envs

@@ -1,9 +1,10 @@
 #include "envs/mujoco/inverted_pendulum.h"
+#include "envs/builtin_envs.h"
 
 #include <cmath>
 #include <limits>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "envs/mujoco/register_versions.h"
 
 namespace mnemo::envs {
@@ -52,12 +53,6 @@ StepResult InvertedPendulum::StepTask(const Eigen::VectorXd& action) {
   return result;
 }
 
-namespace {
-
-[[maybe_unused]] const bool kRegistered =
-    RegisterMujocoVersions<InvertedPendulum, InvertedPendulumOptions>(
-        "InvertedPendulum", 1000, 950.0);
-
-}  // namespace
+void RegisterInvertedPendulum() { RegisterMujocoVersions<InvertedPendulum, InvertedPendulumOptions>( "InvertedPendulum", 1000, 950.0); }
 
 }  // namespace mnemo::envs

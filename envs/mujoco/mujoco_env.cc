@@ -1,5 +1,7 @@
 #include "envs/mujoco/mujoco_env.h"
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -7,10 +9,13 @@
 #include <map>
 #include <mutex>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 
 #ifndef MNEMO_MUJOCO_ASSETS_DIR
 #error "MNEMO_MUJOCO_ASSETS_DIR must be defined by the build"
+#endif
+#ifndef MNEMO_MUJOCO_ASSETS_FROM_BIN
+#define MNEMO_MUJOCO_ASSETS_FROM_BIN "../share/mnemo/mujoco"
 #endif
 
 namespace mnemo::envs {
@@ -34,9 +39,32 @@ void InstallMujocoHandlers() {
 
 }  // namespace
 
+namespace {
+
+// <directory of the running executable>/MNEMO_MUJOCO_ASSETS_FROM_BIN, if that directory exists.
+std::string InstalledAssetsDir() {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) return "";
+  const fs::path dir = (exe.parent_path() / MNEMO_MUJOCO_ASSETS_FROM_BIN).lexically_normal();
+  return fs::is_directory(dir, ec) ? dir.string() : "";
+}
+
+}  // namespace
+
 std::string MujocoAssetsDir() {
   if (const char* dir = std::getenv("MNEMO_ASSETS_DIR"); dir != nullptr && *dir != '\0') return dir;
+  static const std::string installed = InstalledAssetsDir();
+  if (!installed.empty()) return installed;
   return MNEMO_MUJOCO_ASSETS_DIR;
+}
+
+std::string MujocoAssetsDirSource() {
+  if (const char* dir = std::getenv("MNEMO_ASSETS_DIR"); dir != nullptr && *dir != '\0')
+    return "$MNEMO_ASSETS_DIR";
+  static const bool installed = !InstalledAssetsDir().empty();
+  return installed ? "the installation" : "the source tree";
 }
 
 std::string ResolveMujocoXml(const std::string& xml_file) {
@@ -53,7 +81,12 @@ std::shared_ptr<const mjModel> LoadMujocoModel(const std::string& xml_file) {
   static std::map<std::string, std::weak_ptr<const mjModel>> cache;
   std::lock_guard<std::mutex> lock(mutex);
   if (auto cached = cache[path].lock()) return cached;
-  if (!std::filesystem::exists(path)) ThrowInvalid("xml_file " + path, "no such file");
+  if (!std::filesystem::exists(path))
+    ThrowInvalid("xml_file " + path,
+                 "no such file; MuJoCo assets directory: " + MujocoAssetsDir() + " (from " +
+                     MujocoAssetsDirSource() +
+                     "); set MNEMO_ASSETS_DIR to the directory holding the task XML files "
+                     "(envs/mujoco/assets in the source tree, share/mnemo/mujoco once installed)");
   char error[1024] = "";
   mjModel* raw = mj_loadXML(path.c_str(), nullptr, error, sizeof error);
   if (raw == nullptr) ThrowInvalid("xml_file " + path, std::string("MuJoCo: ") + error);
@@ -148,7 +181,7 @@ void MujocoEnv::SetUnboundedObservationSpace(int dim) {
 
 void MujocoEnv::RequireNonNegativeOption(double value, const char* name) const {
   if (!(value >= 0))
-    ThrowInvalid(id_ + " option " + name, "must be >= 0 (got " + FormatValue(value) + ")");
+    ThrowInvalid(id_ + " option " + name, "must be >= 0 (got " + FormatNumber(value) + ")");
 }
 
 Eigen::VectorXd MujocoEnv::PlusUniformNoise(Eigen::VectorXd x, double scale) {

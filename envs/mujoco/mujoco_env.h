@@ -20,13 +20,18 @@
 #include <memory>
 #include <string>
 
+#include "core/rng.h"
 #include "envs/env.h"
-#include "envs/rng.h"
 
 namespace mnemo::envs {
 
-// The directory of the bundled MJCF files (envs/mujoco/assets), or $MNEMO_ASSETS_DIR if set.
+// The directory of the bundled MJCF files: $MNEMO_ASSETS_DIR if set and non-empty; else the
+// installed copy <executable's directory>/../share/mnemo/mujoco (`cmake --install`), if it
+// exists; else the source tree's envs/mujoco/assets (compiled in).
 std::string MujocoAssetsDir();
+// Which of the three MujocoAssetsDir() came from, for messages: "$MNEMO_ASSETS_DIR",
+// "the installation" or "the source tree".
+std::string MujocoAssetsDirSource();
 // `xml_file` as given if it names an existing file, else inside MujocoAssetsDir().
 std::string ResolveMujocoXml(const std::string& xml_file);
 // Compiles (once per resolved path) and shares the model. Throws InvalidArgument naming the file
@@ -104,7 +109,7 @@ class MujocoEnv : public Env {
   void SetUnboundedObservationSpace(int dim);
   // Throws InvalidArgument "<id> option <name>: must be >= 0 (got …)" for a negative value.
   void RequireNonNegativeOption(double value, const char* name) const;
-  EnvRng& rng() { return rng_; }
+  Rng& rng() { return rng_; }
   mjData* mutable_data() { return data_; }
 
  private:
@@ -116,7 +121,7 @@ class MujocoEnv : public Env {
   int frame_skip_;
   Space observation_space_, action_space_;
   Eigen::VectorXd init_qpos_, init_qvel_;
-  EnvRng rng_{0};
+  Rng rng_{0};
 };
 
 template <class WalkerOptions, class IsHealthy>

@@ -1,9 +1,10 @@
 #include "envs/mujoco/reacher.h"
+#include "envs/builtin_envs.h"
 
 #include <cmath>
 #include <limits>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "envs/mujoco/register_versions.h"
 
 namespace mnemo::envs {
@@ -91,11 +92,6 @@ StepResult Reacher::StepTask(const Eigen::VectorXd& action) {
   return result;
 }
 
-namespace {
-
-[[maybe_unused]] const bool kRegistered =
-    RegisterMujocoVersions<Reacher, ReacherOptions>("Reacher", 50, -3.75);
-
-}  // namespace
+void RegisterReacher() { RegisterMujocoVersions<Reacher, ReacherOptions>("Reacher", 50, -3.75); }
 
 }  // namespace mnemo::envs

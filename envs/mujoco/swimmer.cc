@@ -1,9 +1,10 @@
 #include "envs/mujoco/swimmer.h"
+#include "envs/builtin_envs.h"
 
 #include <cmath>
 #include <limits>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "envs/mujoco/register_versions.h"
 
 namespace mnemo::envs {
@@ -70,11 +71,6 @@ StepResult Swimmer::StepTask(const Eigen::VectorXd& action) {
   return result;
 }
 
-namespace {
-
-[[maybe_unused]] const bool kRegistered =
-    RegisterMujocoVersions<Swimmer, SwimmerOptions>("Swimmer", 1000, 360.0);
-
-}  // namespace
+void RegisterSwimmer() { RegisterMujocoVersions<Swimmer, SwimmerOptions>("Swimmer", 1000, 360.0); }
 
 }  // namespace mnemo::envs

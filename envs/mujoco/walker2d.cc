@@ -1,8 +1,9 @@
 #include "envs/mujoco/walker2d.h"
+#include "envs/builtin_envs.h"
 
 #include <limits>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "envs/mujoco/register_versions.h"
 
 namespace mnemo::envs {
@@ -68,11 +69,6 @@ StepResult Walker2d::StepTask(const Eigen::VectorXd& action) {
   return result;
 }
 
-namespace {
-
-[[maybe_unused]] const bool kRegistered =
-    RegisterMujocoVersions<Walker2d, Walker2dOptions>("Walker2d", 1000, std::nullopt);
-
-}  // namespace
+void RegisterWalker2d() { RegisterMujocoVersions<Walker2d, Walker2dOptions>("Walker2d", 1000, std::nullopt); }
 
 }  // namespace mnemo::envs

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 
 namespace mnemo::envs {
 

@@ -5,7 +5,7 @@
 #include <limits>
 #include <ostream>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 
 namespace mnemo::envs {
 namespace {
@@ -31,7 +31,7 @@ NormalizeObservation::NormalizeObservation(std::unique_ptr<Env> inner, double ep
       obs_rms_(inner_->observation_space().dim()) {
   if (!(epsilon >= 0.0) || !std::isfinite(epsilon))
     ThrowInvalid("NormalizeObservation.epsilon",
-                 "must be finite and >= 0 (got " + FormatValue(epsilon) + ")");
+                 "must be finite and >= 0 (got " + FormatNumber(epsilon) + ")");
 }
 
 Eigen::VectorXd NormalizeObservation::Normalize(const Eigen::VectorXd& x) {

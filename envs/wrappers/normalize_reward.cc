@@ -4,7 +4,7 @@
 #include <istream>
 #include <ostream>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 
 namespace mnemo::envs {
 namespace {
@@ -17,10 +17,10 @@ NormalizeReward::NormalizeReward(std::unique_ptr<Env> inner, const NormalizeRewa
     : Wrapper(std::move(inner)), options_(options) {
   if (!(options.gamma >= 0.0 && options.gamma <= 1.0))
     ThrowInvalid("NormalizeReward.gamma",
-                 "must be in [0, 1] (got " + FormatValue(options.gamma) + ")");
+                 "must be in [0, 1] (got " + FormatNumber(options.gamma) + ")");
   if (!(options.epsilon >= 0.0) || !std::isfinite(options.epsilon))
     ThrowInvalid("NormalizeReward.epsilon",
-                 "must be finite and >= 0 (got " + FormatValue(options.epsilon) + ")");
+                 "must be finite and >= 0 (got " + FormatNumber(options.epsilon) + ")");
 }
 
 NormalizeReward::NormalizeReward(std::unique_ptr<Env> inner, double gamma, double epsilon)

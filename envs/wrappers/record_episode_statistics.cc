@@ -1,6 +1,6 @@
 #include "envs/wrappers/record_episode_statistics.h"
 
-#include "envs/errors.h"
+#include "core/errors.h"
 
 namespace mnemo::envs {
 

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 
 namespace mnemo::envs {
 namespace {
@@ -30,8 +30,8 @@ Space RescaledSpace(const Env& inner,
     if (!std::isfinite(min_action(i)) || !std::isfinite(max_action(i)) ||
         !(min_action(i) < max_action(i)))
       ThrowInvalid("RescaleAction.min_action" + index, "need finite min_action < max_action (got " +
-                                                           FormatValue(min_action(i)) + ", " +
-                                                           FormatValue(max_action(i)) + ")");
+                                                           FormatNumber(min_action(i)) + ", " +
+                                                           FormatNumber(max_action(i)) + ")");
   }
   Space rescaled = Space::Box(min_action, max_action, space.dtype());
   for (Eigen::Index i = 0; i < min_action.size(); ++i)  // float32 rounding may merge them

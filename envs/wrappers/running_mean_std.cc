@@ -6,7 +6,7 @@
 #include <ostream>
 #include <system_error>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 
 namespace mnemo::envs {
 
@@ -25,7 +25,7 @@ RunningMeanStd::RunningMeanStd(int dim, double initial_count)
       count_(initial_count) {
   if (!(initial_count > 0.0) || !std::isfinite(initial_count))
     ThrowInvalid("RunningMeanStd.initial_count",
-                 "must be finite and > 0 (got " + FormatValue(initial_count) + ")");
+                 "must be finite and > 0 (got " + FormatNumber(initial_count) + ")");
 }
 
 void RunningMeanStd::Update(const Eigen::VectorXd& x) {
@@ -101,7 +101,7 @@ void RunningMeanStd::Load(std::istream& in, const std::string& name) {
                            " entries");
   ExpectKeyword(in, name, "count");
   const double count = ReadFinite(in, name, "count");
-  if (!(count > 0.0)) ThrowInvalid(name, "count must be > 0 (got " + FormatValue(count) + ")");
+  if (!(count > 0.0)) ThrowInvalid(name, "count must be > 0 (got " + FormatNumber(count) + ")");
   Eigen::VectorXd mean(dim()), var(dim());
   ExpectKeyword(in, name, "mean");
   for (int j = 0; j < dim(); ++j) mean(j) = ReadFinite(in, name, "mean[" + std::to_string(j) + "]");
@@ -110,7 +110,7 @@ void RunningMeanStd::Load(std::istream& in, const std::string& name) {
     var(j) = ReadFinite(in, name, "var[" + std::to_string(j) + "]");
     if (var(j) < 0.0)
       ThrowInvalid(name,
-                   "var[" + std::to_string(j) + "] must be >= 0 (got " + FormatValue(var(j)) + ")");
+                   "var[" + std::to_string(j) + "] must be >= 0 (got " + FormatNumber(var(j)) + ")");
   }
   ExpectKeyword(in, name, "end");
   // Only now that everything parsed: the statistics change all at once or not at all.

@@ -1,6 +1,6 @@
 #include "envs/wrappers/time_limit.h"
 
-#include "envs/errors.h"
+#include "core/errors.h"
 
 namespace mnemo::envs {
 

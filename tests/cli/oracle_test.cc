@@ -22,7 +22,8 @@
 #include "cli/oracle/json_io.h"
 #include "cli/oracle/ops.h"
 #include "reference/categorical_fusion.h"
-#include "reference/errors.h"
+#include "core/errors.h"
+#include "core/rng.h"
 #include "reference/gaussian_barycenter.h"
 #include "reference/gaussian_kl.h"
 #include "reference/gaussian_prox.h"
@@ -96,23 +97,21 @@ void ExpectError(const Json& response, const std::string& fragment) {
       << "error: " << response["error"].get<std::string>() << "\nexpected to contain: " << fragment;
 }
 
-Eigen::VectorXd RandomVector(std::mt19937_64& rng, Eigen::Index n, double lo = -2, double hi = 2) {
-  std::uniform_real_distribution<double> u(lo, hi);
+Eigen::VectorXd RandomVector(Rng& rng, Eigen::Index n, double lo = -2, double hi = 2) {
   Eigen::VectorXd v(n);
-  for (Eigen::Index i = 0; i < n; ++i) v(i) = u(rng);
+  for (Eigen::Index i = 0; i < n; ++i) v(i) = rng.Uniform(lo, hi);
   return v;
 }
 
 Eigen::MatrixXd RandomMatrix(
-    std::mt19937_64& rng, Eigen::Index rows, Eigen::Index cols, double lo = -2, double hi = 2) {
-  std::uniform_real_distribution<double> u(lo, hi);
+    Rng& rng, Eigen::Index rows, Eigen::Index cols, double lo = -2, double hi = 2) {
   Eigen::MatrixXd m(rows, cols);
   for (Eigen::Index i = 0; i < rows; ++i)
-    for (Eigen::Index j = 0; j < cols; ++j) m(i, j) = u(rng);
+    for (Eigen::Index j = 0; j < cols; ++j) m(i, j) = rng.Uniform(lo, hi);
   return m;
 }
 
-Eigen::VectorXd RandomSimplex(std::mt19937_64& rng, Eigen::Index n) {
+Eigen::VectorXd RandomSimplex(Rng& rng, Eigen::Index n) {
   Eigen::VectorXd p = RandomVector(rng, n, 0.1, 1.0);
   return p / p.sum();
 }
@@ -128,7 +127,7 @@ Eigen::VectorXd Vec(std::initializer_list<double> values) {
 // Every op agrees with a direct call to the reference.
 
 TEST(OracleOps, SimilarityMatchesReferenceForEveryKernel) {
-  std::mt19937_64 rng(11);
+  Rng rng(11);
   const Eigen::VectorXd query = RandomVector(rng, 3);
   const Eigen::MatrixXd keys = RandomMatrix(rng, 5, 3);
   for (const char* kernel : {"mixed", "cosine", "euclidean", "inverse_distance", "attention"}) {
@@ -150,7 +149,7 @@ TEST(OracleOps, SimilarityMatchesReferenceForEveryKernel) {
 }
 
 TEST(OracleOps, RetrieveMatchesReferenceForEveryWeighting) {
-  std::mt19937_64 rng(12);
+  Rng rng(12);
   const Eigen::VectorXd query = RandomVector(rng, 2);
   const Eigen::MatrixXd keys = RandomMatrix(rng, 6, 2);
   const Eigen::MatrixXd values = RandomMatrix(rng, 6, 3);
@@ -179,7 +178,7 @@ TEST(OracleOps, RetrieveMatchesReferenceForEveryWeighting) {
 }
 
 TEST(OracleOps, RetrieveAdaptiveKMatchesEquation20) {
-  std::mt19937_64 rng(13);
+  Rng rng(13);
   const Eigen::VectorXd query = RandomVector(rng, 2);
   const Eigen::MatrixXd keys = RandomMatrix(rng, 10, 2);
   const Eigen::MatrixXd values = RandomMatrix(rng, 10, 1);
@@ -204,7 +203,7 @@ TEST(OracleOps, RetrieveFromAnEmptyTraceIsValid) {
 }
 
 TEST(OracleOps, FuseGradientMatchesReferenceInBothForms) {
-  std::mt19937_64 rng(14);
+  Rng rng(14);
   const Eigen::VectorXd grad = RandomVector(rng, 4);
   const Eigen::VectorXd grad_hist = RandomVector(rng, 4);
   const Eigen::VectorXd grad_all_prev = RandomVector(rng, 4);
@@ -259,7 +258,7 @@ TEST(OracleOps, PerturbActionMatchesReference) {
 }
 
 TEST(OracleOps, GaussianW2AndKLMatchReference) {
-  std::mt19937_64 rng(15);
+  Rng rng(15);
   const DiagGaussian a{.mean = RandomVector(rng, 3), .std = RandomVector(rng, 3, 0.2, 2.0)};
   const DiagGaussian b{.mean = RandomVector(rng, 3), .std = RandomVector(rng, 3, 0.2, 2.0)};
   const Json fields = {{"mean_a", ToJson(a.mean)},
@@ -279,7 +278,7 @@ TEST(OracleOps, GaussianW2AndKLMatchReference) {
 }
 
 TEST(OracleOps, GaussianBarycenterMatchesReference) {
-  std::mt19937_64 rng(16);
+  Rng rng(16);
   const Eigen::MatrixXd means = RandomMatrix(rng, 4, 2);
   const Eigen::MatrixXd stds = RandomMatrix(rng, 4, 2, 0.1, 1.5);
   const Eigen::VectorXd weights = RandomSimplex(rng, 4);
@@ -297,7 +296,7 @@ TEST(OracleOps, GaussianBarycenterMatchesReference) {
 }
 
 TEST(OracleOps, GaussianProxMatchesReferenceInBothDirections) {
-  std::mt19937_64 rng(17);
+  Rng rng(17);
   const DiagGaussian hist{.mean = RandomVector(rng, 3), .std = RandomVector(rng, 3, 0.3, 1.5)};
   const DiagGaussian anchor{.mean = RandomVector(rng, 3), .std = RandomVector(rng, 3, 0.3, 1.5)};
   for (const char* kl : {"forward", "reverse"}) {
@@ -317,7 +316,7 @@ TEST(OracleOps, GaussianProxMatchesReferenceInBothDirections) {
 }
 
 TEST(OracleOps, SinkhornMatchesReferenceInBothDomains) {
-  std::mt19937_64 rng(18);
+  Rng rng(18);
   const Eigen::VectorXd a = RandomSimplex(rng, 3);
   const Eigen::VectorXd b = RandomSimplex(rng, 4);
   const Eigen::MatrixXd cost = RandomMatrix(rng, 3, 4, 0.0, 1.0);
@@ -346,7 +345,7 @@ TEST(OracleOps, SinkhornMatchesReferenceInBothDomains) {
 }
 
 TEST(OracleOps, CategoricalFuseMatchesReference) {
-  std::mt19937_64 rng(19);
+  Rng rng(19);
   const Eigen::VectorXd p = RandomSimplex(rng, 4);
   const Eigen::VectorXd p_hist = RandomSimplex(rng, 4);
   SinkhornOptions options;
@@ -360,7 +359,7 @@ TEST(OracleOps, CategoricalFuseMatchesReference) {
 }
 
 TEST(OracleOps, GaussianSampleFuseMatchesReferenceForBothTransports) {
-  std::mt19937_64 rng(20);
+  Rng rng(20);
   const Eigen::MatrixXd samples_a = RandomMatrix(rng, 5, 2);
   const Eigen::MatrixXd samples_b = RandomMatrix(rng, 5, 2);
   for (const char* transport : {"as_written", "barycentric_projection"}) {
@@ -658,7 +657,7 @@ TEST(OracleNumbers, RoundTripExactly) {
     EXPECT_EQ(Bits(back), Bits(x)) << FormatDouble(x);
   }
   // Random doubles through a real op: the parsed answer is the reference's double, bit for bit.
-  std::mt19937_64 rng(21);
+  Rng rng(21);
   for (int trial = 0; trial < 20; ++trial) {
     const Eigen::VectorXd query = RandomVector(rng, 4, -1e3, 1e3);
     const Eigen::MatrixXd keys = RandomMatrix(rng, 8, 4, -1e-3, 1e-3);

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "tests/envs/env_testing.h"
 
 namespace mnemo::envs {
@@ -21,7 +21,7 @@ Ant& AsAnt(Env& env) {
   return dynamic_cast<Ant&>(env.Unwrapped());
 }
 
-Eigen::VectorXd RandomAction(EnvRng& rng, double bound = 1.0) {
+Eigen::VectorXd RandomAction(Rng& rng, double bound = 1.0) {
   return testing::RandomAction(rng, 8, bound);
 }
 
@@ -239,7 +239,7 @@ TEST(Ant, ObservationIsQposWithoutXyThenQvel) {
   Eigen::VectorXd obs = env->Reset(1);
   EXPECT_EQ(obs.head(13), ant.qpos().tail(13));
   EXPECT_EQ(obs.tail(14), ant.qvel());
-  EnvRng rng(2);
+  Rng rng(2);
   obs = env->Step(RandomAction(rng)).observation;
   EXPECT_EQ(obs.head(13), ant.qpos().tail(13));
   EXPECT_EQ(obs.tail(14), ant.qvel());  // unclipped
@@ -251,7 +251,7 @@ TEST(Ant, ObservationIsQposWithoutXyThenQvel) {
 
 // Steps a random policy until the contact forces include entries beyond the clip range; returns
 // that step.
-StepResult StepUntilStrongContacts(Env& env, EnvRng& rng) {
+StepResult StepUntilStrongContacts(Env& env, Rng& rng) {
   MujocoEnv& m = AsMujoco(env);
   for (int t = 0; t < 200; ++t) {
     StepResult r = env.Step(RandomAction(rng));
@@ -267,7 +267,7 @@ TEST(Ant, ContactForcesAreClippedCfrcExtOfAllBodiesInV4AndWithoutTheWorldInV5) {
     auto env = MakeUnlimited(id, v5 ? Options{} : Options{{"use_contact_forces", true}});
     Ant& ant = AsAnt(*env);
     env->Reset(4);
-    EnvRng rng(5);
+    Rng rng(5);
     const StepResult r = StepUntilStrongContacts(*env, rng);
     const Eigen::VectorXd raw = RawCfrcExt(ant);
     const Eigen::VectorXd clipped = raw.cwiseMax(-1.0).cwiseMin(1.0);
@@ -288,7 +288,7 @@ TEST(Ant, ContactForceRangeSetsTheClipBounds) {
       "Ant-v4", {{"use_contact_forces", true}, {"contact_force_range", Range{-0.25, 0.5}}});
   Ant& ant = AsAnt(*env);
   env->Reset(4);
-  EnvRng rng(5);
+  Rng rng(5);
   const StepResult r = StepUntilStrongContacts(*env, rng);
   const Eigen::VectorXd clipped = RawCfrcExt(ant).cwiseMax(-0.25).cwiseMin(0.5);
   EXPECT_EQ(r.observation.tail(84), clipped);
@@ -303,7 +303,7 @@ TEST(Ant, FirstObservationAfterResetHasZeroContactForces) {
         MakeUnlimited(id, id == "Ant-v4" ? Options{{"use_contact_forces", true}} : Options{});
     const int n = id == "Ant-v4" ? 84 : 78;
     env->Reset(6);
-    EnvRng rng(7);
+    Rng rng(7);
     const StepResult r = StepUntilStrongContacts(*env, rng);
     ASSERT_EQ(r.observation.size(), 27 + n);
     EXPECT_EQ(r.observation.tail(n).cwiseAbs().maxCoeff(), 1.0);
@@ -339,7 +339,7 @@ TEST(Ant, RewardTermsFollowTheirFormulas) {
     auto env = MakeUnlimited(c.id, c.options);
     Ant& ant = AsAnt(*env);
     env->Reset(8);
-    EnvRng rng(9);
+    Rng rng(9);
     bool saw_contact_cost = false;
     for (int t = 0; t < 100; ++t) {
       const Eigen::VectorXd a = RandomAction(rng, 1.5);
@@ -378,7 +378,7 @@ TEST(Ant, ForwardRewardUsesTheStaleTorsoXpos) {
   auto env = MakeUnlimited("Ant-v4");
   Ant& ant = AsAnt(*env);
   env->Reset(10);
-  EnvRng rng(11);
+  Rng rng(11);
   mjData* fresh = mj_makeData(ant.model());
   double fresh_before = ant.qpos()(0);  // the reset ran mj_forward: fresh and stale agree here
   EXPECT_EQ(ant.data()->xpos[3], fresh_before);
@@ -514,7 +514,7 @@ TEST(Ant, V5OptionsWeightTheForwardRewardAndPickTheMainBody) {
       "Ant-v5", {{"forward_reward_weight", 2.0}, {"main_body", 4.0}, {"contact_cost_weight", 0.0}});
   Ant& ant = AsAnt(*env);
   env->Reset(13);
-  EnvRng rng(14);
+  Rng rng(14);
   for (int t = 0; t < 10; ++t) {
     const double x_before = ant.data()->xpos[3 * 4];
     const StepResult r = env->Step(RandomAction(rng));

@@ -7,9 +7,10 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <string>
 
+#include "core/errors.h"
 #include "envs/box2d/bipedal_walker_heuristic.h"
-#include "envs/errors.h"
 #include "envs/heuristic.h"
 #include "envs/wrappers/time_limit.h"
 #include "tests/envs/env_testing.h"
@@ -23,7 +24,7 @@ BipedalWalker& AsWalker(Env& env) {
   return dynamic_cast<BipedalWalker&>(env.Unwrapped());
 }
 
-Eigen::VectorXd RandomAction(EnvRng& rng) {
+Eigen::VectorXd RandomAction(Rng& rng) {
   Eigen::VectorXd a(4);
   for (int i = 0; i < 4; ++i) a(i) = rng.Uniform(-1.0, 1.0);
   return a;
@@ -173,8 +174,9 @@ TEST(BipedalWalker, BodiesFixturesAndJointsMatchTheSpec) {
   }
   EXPECT_EQ(edges, 199);
 
-  // Joints: bodies, exact local anchors, referenceAngle 0, limits, motors.
+  // Joints: bodies, exact local anchors, reference angles, limits, motors.
   for (int side = 0; side < 2; ++side) {
+    const double i = side == 0 ? -1.0 : 1.0;
     b2RevoluteJoint* hip = w.joints()[2 * side];
     b2RevoluteJoint* knee = w.joints()[2 * side + 1];
     EXPECT_EQ(hip->GetBodyA(), w.hull());
@@ -185,8 +187,10 @@ TEST(BipedalWalker, BodiesFixturesAndJointsMatchTheSpec) {
     EXPECT_EQ(hip->GetLocalAnchorB(), b2Vec2(0.0f, static_cast<float>(kLegH / 2)));
     EXPECT_EQ(knee->GetLocalAnchorA(), b2Vec2(0.0f, static_cast<float>(-kLegH / 2)));
     EXPECT_EQ(knee->GetLocalAnchorB(), b2Vec2(0.0f, static_cast<float>(kLegH / 2)));
-    EXPECT_EQ(hip->GetReferenceAngle(), 0.0f);
-    EXPECT_EQ(knee->GetReferenceAngle(), 0.0f);
+    // §14.2: referenceAngle = angle_B − angle_A at creation. The hull starts at 0 and both parts
+    // of leg i at i·0.05: i·0.05 at the hip, 0 at the knee.
+    EXPECT_EQ(hip->GetReferenceAngle(), static_cast<float>(i * 0.05)) << "side " << side;
+    EXPECT_EQ(knee->GetReferenceAngle(), 0.0f) << "side " << side;
     EXPECT_FLOAT_EQ(hip->GetLowerLimit(), -0.8f);
     EXPECT_FLOAT_EQ(hip->GetUpperLimit(), 1.1f);
     EXPECT_FLOAT_EQ(knee->GetLowerLimit(), -1.6f);
@@ -299,7 +303,7 @@ TEST(BipedalWalker, ObservationScalingsAndBounds) {
   auto env = MakeUnlimited("BipedalWalker-v3");
   BipedalWalker& w = AsWalker(*env);
   env->Reset(4);
-  EnvRng rng(8);
+  Rng rng(8);
   bool saw_contact = false, saw_lidar_hit = false;
   for (int t = 0; t < 300; ++t) {
     const StepResult r = env->Step(RandomAction(rng));
@@ -316,10 +320,14 @@ TEST(BipedalWalker, ObservationScalingsAndBounds) {
       const b2RevoluteJoint* knee = w.joints()[2 * side + 1];
       const int b = 4 + 5 * side;
       EXPECT_EQ(o(b), F32(hip->GetJointAngle()));
-      // joint angle = angle_B − angle_A (referenceAngle 0)
-      EXPECT_NEAR(o(b), w.legs()[2 * side]->GetAngle() - hull->GetAngle(), 1e-6);
+      // joint angle = angle_B − angle_A − referenceAngle: i·0.05 at the hip of leg i, 0 at the
+      // knee (§14.2).
+      const double i = side == 0 ? -1.0 : 1.0;
+      EXPECT_NEAR(o(b), w.legs()[2 * side]->GetAngle() - hull->GetAngle() - i * 0.05, 1e-6);
       EXPECT_EQ(o(b + 1), F32(hip->GetJointSpeed() / kSpeedHip));
       EXPECT_EQ(o(b + 2), F32(knee->GetJointAngle() + 1.0));
+      EXPECT_NEAR(o(b + 2) - 1.0,
+                  w.legs()[2 * side + 1]->GetAngle() - w.legs()[2 * side]->GetAngle(), 1e-6);
       EXPECT_EQ(o(b + 3), F32(knee->GetJointSpeed() / kSpeedKnee));
       EXPECT_EQ(o(b + 4), w.ground_contact(side) ? 1.0 : 0.0);
       saw_contact = saw_contact || o(b + 4) == 1.0;
@@ -351,7 +359,7 @@ TEST(BipedalWalker, RewardTermsAddUpAndFollowTheirFormulas) {
   auto env = MakeUnlimited("BipedalWalker-v3");
   BipedalWalker& w = AsWalker(*env);
   env->Reset(6);
-  EnvRng rng(2);
+  Rng rng(2);
   double x_prev = w.hull()->GetPosition().x, angle_prev = w.hull()->GetAngle();
   for (int t = 0; t < 200; ++t) {
     Eigen::VectorXd a = 1.5 * RandomAction(rng);  // beyond the box: the cost clips |a| at 1
@@ -398,6 +406,71 @@ void Shift(BipedalWalker& w, double dx, double dy) {
   for (b2Body* b : {w.hull(), w.legs()[0], w.legs()[1], w.legs()[2], w.legs()[3]})
     b->SetTransform(b->GetPosition() + b2Vec2(static_cast<float>(dx), static_cast<float>(dy)),
                     b->GetAngle());
+}
+
+// §14.2: the hip observation of leg i is the thigh's angle relative to the hull minus the joint's
+// reference i·0.05, so obs[4] = rel(−1) + 0.05 and obs[9] = rel(+1) − 0.05 (with a reference of 0
+// both would be off by 0.05). Right after Reset the legs still hang close to where they were
+// created (relative angle i·0.05), so both hip observations are close to 0.
+TEST(BipedalWalker, HipObservationsCountFromTheReferenceAngleAtReset) {
+  auto env = MakeUnlimited("BipedalWalker-v3");
+  BipedalWalker& w = AsWalker(*env);
+  for (std::uint64_t seed : {0, 1, 2, 3}) {
+    const Eigen::VectorXd o = env->Reset(seed);
+    const double hull = w.hull()->GetAngle();
+    const double rel_minus = w.legs()[0]->GetAngle() - hull,
+                 rel_plus = w.legs()[2]->GetAngle() - hull;
+    EXPECT_NEAR(o(4), rel_minus + 0.05, 1e-6) << "seed " << seed;
+    EXPECT_NEAR(o(9), rel_plus - 0.05, 1e-6) << "seed " << seed;
+    // The knees' reference is 0: their observation is the plain relative angle + 1.
+    EXPECT_NEAR(o(6), w.legs()[1]->GetAngle() - w.legs()[0]->GetAngle() + 1.0, 1e-6);
+    EXPECT_NEAR(o(11), w.legs()[3]->GetAngle() - w.legs()[2]->GetAngle() + 1.0, 1e-6);
+  }
+}
+
+// A joint angle pressed against a limit by its motor: Box2D 2.4.1 stops motion into a limit at
+// the velocity level and its position solver pushes back only what lies more than b2_angularSlop
+// (2°) beyond it, so the angle rests between the limit and b2_angularSlop past it. 1e-4 on the
+// near side is float rounding.
+void ExpectPressedOnLimit(double angle, double limit, bool upper, const std::string& what) {
+  const double beyond = upper ? angle - limit : limit - angle;
+  EXPECT_GE(beyond, -1e-4) << what << ": " << angle << " short of the limit " << limit;
+  EXPECT_LE(beyond, b2_angularSlop) << what << ": " << angle << " too far past " << limit;
+}
+
+// The hip limits [−0.8, 1.1] count from the reference i·0.05: driven hard against its limits (the
+// walker lifted clear of the terrain, each motor at full torque), the thigh of leg i stops at
+// −0.8 + i·0.05 and 1.1 + i·0.05 relative to the hull (with a reference of 0 it would stop 0.05
+// further, more than the slop allows); the knees (reference 0) at −1.6 and −0.1.
+TEST(BipedalWalker, HipLimitsCountFromTheReferenceAngleUnderLoad) {
+  auto env = MakeUnlimited("BipedalWalker-v3");
+  BipedalWalker& w = AsWalker(*env);
+  for (const double sign : {1.0, -1.0}) {
+    env->Reset(7);
+    Shift(w, 0.0, 20.0);  // 40 steps of free fall take 3.2 m: the feet stay far above the terrain
+    // sign = +1: leg −1's joints to their upper limits, leg +1's to their lower ones; −1: swapped.
+    const Eigen::Vector4d a(sign, sign, -sign, -sign);
+    StepResult r;
+    for (int t = 0; t < 40; ++t) {
+      r = env->Step(a);
+      ASSERT_FALSE(r.terminated) << t;
+      ASSERT_FALSE(w.ground_contact(0) || w.ground_contact(1)) << t;
+    }
+    for (int side = 0; side < 2; ++side) {
+      const double i = side == 0 ? -1.0 : 1.0;
+      const bool upper = (side == 0) == (sign > 0);
+      const double hip_limit = upper ? 1.1 : -0.8, knee_limit = upper ? -0.1 : -1.6;
+      const double thigh = w.legs()[2 * side]->GetAngle() - w.hull()->GetAngle();
+      const double shank = w.legs()[2 * side + 1]->GetAngle() - w.legs()[2 * side]->GetAngle();
+      const std::string where = " of leg " + std::to_string(static_cast<int>(i));
+      ExpectPressedOnLimit(thigh, hip_limit + i * 0.05, upper, "thigh" + where);
+      ExpectPressedOnLimit(shank, knee_limit, upper, "shank" + where);
+      // The observation is the joint angle: on the limit as declared.
+      ExpectPressedOnLimit(r.observation(4 + 5 * side), hip_limit, upper, "obs hip" + where);
+      ExpectPressedOnLimit(r.observation(6 + 5 * side) - 1.0, knee_limit, upper,
+                           "obs knee" + where);
+    }
+  }
 }
 
 TEST(BipedalWalker, LeavingTheWorldToTheLeftEndsWithMinus100) {
@@ -451,13 +524,13 @@ TEST(BipedalWalker, SameSeedSameTrajectory) {
   // A new world per reset: the history before a seeded reset does not matter.
   auto fresh = MakeUnlimited("BipedalWalkerHardcore-v3");
   auto used = MakeUnlimited("BipedalWalkerHardcore-v3");
-  EnvRng rng(5);
+  Rng rng(5);
   used->Reset(77);
   for (int t = 0; t < 150; ++t)
     if (used->Step(RandomAction(rng)).terminated) used->Reset();
   Eigen::VectorXd a = fresh->Reset(42), b = used->Reset(42);
   ASSERT_EQ(a, b);
-  EnvRng actions(6);
+  Rng actions(6);
   for (int t = 0; t < 150; ++t) {
     const Eigen::VectorXd act = RandomAction(actions);
     const StepResult ra = fresh->Step(act), rb = used->Step(act);
@@ -501,11 +574,11 @@ TEST(BipedalWalker, BadActionsLeaveTheStateUntouched) {
 // from the reward, not from a stored number: the walker makes no net progress, pays
 // 0.028·E[Σ_j |a_j|] = 0.056 per step in torque (≈ −90 over a full 1600-step episode) and −100 when
 // it falls. Untrained-agent episodes on Gymnasium's env reported in mlpack/examples PR #111 lie
-// between −93 and −119. Measured here: these 20 episodes mean −99.9 (min −117.8, max −74.4);
-// 200 episodes mean −99.1, 5–95 % range −121 … −76.
+// between −93 and −119. Measured here: these 20 episodes mean −98.9 (min −121.3, max −75.5);
+// 200 episodes (seeds 100–299, the same action stream) mean −102.1, 5–95 % range −121 … −77.
 TEST(BipedalWalker, RandomPolicyReturnIsInTheFamiliarRange) {
   auto env = Make("BipedalWalker-v3");
-  EnvRng rng(12);
+  Rng rng(12);
   double sum = 0.0;
   const int episodes = 20;
   for (int e = 0; e < episodes; ++e) {
@@ -528,9 +601,9 @@ TEST(BipedalWalker, RandomPolicyReturnIsInTheFamiliarRange) {
 // seeds 0–29 (0 is the default seed of `mnemo env rollout BipedalWalker-v3 --policy heuristic`)
 // must pass the far end (x > 88.67 m) before the 1600-step limit without the hull touching the
 // ground, with a return above the task's reward threshold of 300.
-// Measured over seeds 0–199: 200 reach the far end, 0 falls, 0 time-outs; return mean 336.6, min
-// 335.6; 1152 steps on average, at most 1166. Seeds 2000–2999: 1000 reach the far end, 0 falls,
-// return min 335.5. (The previous parameters fell on 23 of seeds 0–199, seed 0 at step 710 with
+// Measured over seeds 0–199: 200 reach the far end, 0 falls, 0 time-outs; return mean 336.5, min
+// 335.75; 1152.6 steps on average, at most 1164. Seeds 2000–2999: 1000 reach the far end, 0 falls,
+// return min 335.45. (The previous parameters fell on 23 of seeds 0–199, seed 0 at step 710 with
 // return 122.5; see bipedal_walker_heuristic.h for the cause.)
 TEST(BipedalWalkerHeuristic, WalksTheWholeCourseWithoutFalling) {
   ASSERT_TRUE(HasHeuristic("BipedalWalker-v3"));

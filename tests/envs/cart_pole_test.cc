@@ -6,7 +6,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "envs/registry.h"
 #include "tests/envs/classic_testing.h"
 
@@ -184,7 +184,7 @@ TEST(CartPole, SameSeedSameTrajectory) {
   Eigen::VectorXd oa = a->Reset(123), ob = b->Reset(123);
   ASSERT_EQ(oa, ob);
   EXPECT_NE(oa, c->Reset(124));
-  EnvRng actions(7);
+  Rng actions(7);
   int episodes = 0;
   for (int t = 0; t < 500; ++t) {
     const Eigen::VectorXd act = Action(static_cast<double>(actions.Below(2)));
@@ -242,7 +242,7 @@ TEST(CartPole, TimeLimitTruncatesAt500ForV1And200ForV0) {
 // a per-episode standard deviation of about 12 steps, 2000 episodes give a standard error of 0.3.
 TEST(CartPole, RandomPolicyLastsAboutTwentyTwoSteps) {
   auto env = Make("CartPole-v1");
-  EnvRng actions(5);
+  Rng actions(5);
   const int episodes = 2000;
   long total = 0;
   int shortest = 1000;

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "envs/registry.h"
 #include "tests/envs/env_testing.h"  // ExpectUnknownOptionRejected, ExpectRegistered, …
 

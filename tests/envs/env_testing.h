@@ -11,10 +11,10 @@
 #include <utility>
 #include <vector>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "envs/mujoco/mujoco_env.h"
 #include "envs/registry.h"
-#include "envs/rng.h"
+#include "core/rng.h"
 
 namespace mnemo::envs::testing {
 
@@ -30,14 +30,14 @@ inline Eigen::VectorXd Vec(const std::vector<double>& v) {
 }
 
 // The tests' random policy: n draws of U(−bound, bound), in order.
-inline Eigen::VectorXd RandomAction(EnvRng& rng, int n, double bound = 1.0) {
+inline Eigen::VectorXd RandomAction(Rng& rng, int n, double bound = 1.0) {
   Eigen::VectorXd a(n);
   for (int i = 0; i < n; ++i) a(i) = rng.Uniform(-bound, bound);
   return a;
 }
 
 // One draw of U(low(i), high(i)) per entry of the Box `space`, in order.
-inline Eigen::VectorXd RandomAction(const Space& space, EnvRng& rng) {
+inline Eigen::VectorXd RandomAction(const Space& space, Rng& rng) {
   Eigen::VectorXd a(space.dim());
   for (int i = 0; i < space.dim(); ++i) a(i) = rng.Uniform(space.low()(i), space.high()(i));
   return a;
@@ -131,7 +131,7 @@ inline void ExpectDeterministic(const std::string& id, const Options& options = 
   Eigen::VectorXd oa = a->Reset(123), ob = b->Reset(123), oc = c->Reset(124);
   ASSERT_EQ(oa, ob);
   EXPECT_NE(oa, oc);
-  EnvRng actions(7);
+  Rng actions(7);
   const Space& space = a->action_space();
   for (int t = 0; t < 200; ++t) {
     const Eigen::VectorXd act = RandomAction(space, actions);
@@ -180,7 +180,7 @@ inline void ExpectRewardTermsAddUp(const std::string& id,
                                    const Options& options = {}) {
   auto env = Make(id, options);
   env->Reset(11);
-  EnvRng actions(3);
+  Rng actions(3);
   const Space& space = env->action_space();
   for (int t = 0; t < 300; ++t) {
     const StepResult r = env->Step(RandomAction(space, actions));
@@ -317,7 +317,7 @@ inline void ExpectV5StepsLikeV4(const std::string& v4_id,
                                 int steps = 50) {
   auto v4 = MakeUnlimited(v4_id), v5 = MakeUnlimited(v5_id);
   ASSERT_EQ(v4->Reset(8), v5->Reset(8));
-  EnvRng rng(9);
+  Rng rng(9);
   for (int t = 0; t < steps; ++t) {
     const Eigen::VectorXd a = RandomAction(v4->action_space(), rng);
     const StepResult r4 = v4->Step(a), r5 = v5->Step(a);

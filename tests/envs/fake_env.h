@@ -1,6 +1,6 @@
 // A small deterministic env for the wrapper and vector-env tests: everything it does is known in
 // closed form, it records the last action it was given, and it can end or fail on demand.
-//   observation (3) = [s, t, last a_0]; s_0 ~ U(−1, 1) from its own EnvRng; t = steps taken
+//   observation (3) = [s, t, last a_0]; s_0 ~ U(−1, 1) from its own Rng; t = steps taken
 //   step: s ← 0.9 s + a_0 − 0.5 a_1;  reward = s + 0.25 · N(0, 1)  (the generator continues);
 //   terminated when t == terminate_at (0: never); never truncates (wrap it in a TimeLimit).
 //   info: reward_state = s, reward_noise = reward − s, t.
@@ -13,8 +13,8 @@
 #include <string>
 
 #include "envs/env.h"
-#include "envs/errors.h"
-#include "envs/rng.h"
+#include "core/errors.h"
+#include "core/rng.h"
 
 namespace mnemo::envs::testing {
 
@@ -71,7 +71,7 @@ class FakeEnv : public Env {
 
   int terminate_at_;
   Space observation_space_, action_space_;
-  EnvRng rng_{0};
+  Rng rng_{0};
   double s_ = 0.0;
   int t_ = 0;
   Eigen::VectorXd last_action_ = Eigen::VectorXd::Zero(2);

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "tests/envs/env_testing.h"
 
 namespace mnemo::envs {
@@ -161,7 +161,7 @@ TEST(HalfCheetah, RewardTermsAddUpAndFollowTheirFormulas) {
     auto env = MakeUnlimited("HalfCheetah-v4", {{"forward_reward_weight", w_f}});
     HalfCheetah& h = dynamic_cast<HalfCheetah&>(env->Unwrapped());
     env->Reset(4);
-    EnvRng rng(5);
+    Rng rng(5);
     for (int t = 0; t < 100; ++t) {
       const double x_before = h.qpos()(0);
       const Eigen::VectorXd a = 1.5 * RandomAction(rng, 6);  // beyond the bounds: cost sees it raw
@@ -197,7 +197,7 @@ TEST(HalfCheetah, NeverTerminatesOnlyTheTimeLimitEndsAnEpisode) {
   q(1) = 5.0;
   v(2) = 50.0;
   h.SetState(q, v);
-  EnvRng rng(6);
+  Rng rng(6);
   testing::ExpectTruncatesAt(*env, 1000, [&](int) { return RandomAction(rng, 6); });
 }
 

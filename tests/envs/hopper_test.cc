@@ -5,7 +5,7 @@
 
 #include <limits>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "tests/envs/env_testing.h"
 
 namespace mnemo::envs {
@@ -103,7 +103,7 @@ TEST(Hopper, RewardTermsAddUpAndSurviveIsPaidOnTheTerminalStep) {
   testing::ExpectRewardTermsAddUp("Hopper-v4", {"reward_forward", "reward_survive", "reward_ctrl"});
   auto env = MakeUnlimited("Hopper-v4");
   env->Reset(2);
-  EnvRng rng(1);
+  Rng rng(1);
   for (int t = 0; t < 2000; ++t) {
     const Eigen::VectorXd a = testing::RandomAction(rng, 3);
     const StepResult r = env->Step(a);
@@ -117,7 +117,7 @@ TEST(Hopper, RewardTermsAddUpAndSurviveIsPaidOnTheTerminalStep) {
 TEST(Hopper, V5PaysNoSurviveRewardOnTheTerminalStep) {
   auto env = MakeUnlimited("Hopper-v5");
   env->Reset(2);
-  EnvRng rng(1);
+  Rng rng(1);
   for (int t = 0; t < 2000; ++t) {
     const StepResult r = env->Step(testing::RandomAction(rng, 3));
     EXPECT_EQ(r.info.at("reward_survive"), r.terminated ? 0.0 : 1.0);

@@ -8,7 +8,7 @@
 #include <limits>
 #include <vector>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "tests/envs/env_testing.h"
 #include "tests/envs/humanoid_testing.h"
 
@@ -132,7 +132,7 @@ TEST(HumanoidStandup, V4AndV5StepIdentically) {
   auto v5 = MakeUnlimited("HumanoidStandup-v5");
   MujocoEnv &m4 = AsMujoco(*v4), &m5 = AsMujoco(*v5);
   Eigen::VectorXd o4 = v4->Reset(8), o5 = v5->Reset(8);
-  EnvRng rng(9);
+  Rng rng(9);
   for (int t = 0; t <= 30; ++t) {
     ASSERT_EQ(m4.StateVector(), m5.StateVector()) << "step " << t;
     ASSERT_EQ(o4.size(), 376);
@@ -167,7 +167,7 @@ TEST(HumanoidStandup, ObservationIsTheMjDataBlocksAndTheFirstHasNoForces) {
   EXPECT_EQ(first.segment(269, 23), Eigen::VectorXd::Zero(23));  // qfrc_actuator (ctrl = 0)
   EXPECT_EQ(first.tail(84), Eigen::VectorXd::Zero(84));          // cfrc_ext, though contacts press
   EXPECT_GT(h.data()->ncon, 0);  // the body lies on the floor (10 contacts at qpos0)
-  EnvRng rng(2);
+  Rng rng(2);
   StepResult r;
   for (int t = 0; t < 10; ++t) r = env->Step(HumanoidRandomAction(rng));
   const mjData* d = h.data();
@@ -195,7 +195,7 @@ TEST(HumanoidStandup, RewardTermsFollowTheirFormulas) {
   auto env = MakeUnlimited("HumanoidStandup-v4");
   MujocoEnv& h = AsMujoco(*env);
   env->Reset(5);
-  EnvRng rng(4);
+  Rng rng(4);
   for (int t = 0; t < 30; ++t) {
     const Eigen::VectorXd a =
         HumanoidRandomAction(rng, 1.0);  // beyond ±0.4: MuJoCo clamps, cost does not
@@ -242,7 +242,7 @@ TEST(HumanoidStandup, V5InfoReportsPositionAndTendons) {
   auto env = MakeUnlimited("HumanoidStandup-v5");
   MujocoEnv& h = AsMujoco(*env);
   env->Reset(3);
-  EnvRng rng(3);
+  Rng rng(3);
   for (int t = 0; t < 5; ++t) {
     const StepResult r = env->Step(HumanoidRandomAction(rng));
     EXPECT_EQ(r.info.at("x_position"), h.qpos()(0));
@@ -272,7 +272,7 @@ TEST(HumanoidStandup, NeverTerminatesAndTheTimeLimitTruncatesAtOneThousandSteps)
   testing::ExpectRegistered("HumanoidStandup-v4", 1000, std::nullopt, "mujoco");
   auto env = Make("HumanoidStandup-v4");
   env->Reset(0);
-  EnvRng rng(6);
+  Rng rng(6);
   testing::ExpectTruncatesAt(*env, 1000, [&](int) { return HumanoidRandomAction(rng); });
 }
 

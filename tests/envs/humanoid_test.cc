@@ -8,7 +8,7 @@
 #include <limits>
 #include <vector>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "tests/envs/env_testing.h"
 #include "tests/envs/humanoid_testing.h"
 
@@ -188,7 +188,7 @@ TEST(Humanoid, ObservationIsTheStaleMjDataBlocksInOrder) {
   auto env = MakeUnlimited("Humanoid-v4", {{"terminate_when_unhealthy", false}});
   MujocoEnv& h = AsMujoco(*env);
   env->Reset(4);
-  EnvRng rng(2);
+  Rng rng(2);
   StepResult r;
   for (int t = 0; t < 25; ++t)
     r = env->Step(HumanoidRandomAction(rng));  // the feet are on the floor
@@ -216,7 +216,7 @@ TEST(Humanoid, V5DropsTheWorldRowsAndTheFreeJointForces) {
   auto v4 = MakeUnlimited("Humanoid-v4", {{"terminate_when_unhealthy", false}});
   auto v5 = MakeUnlimited("Humanoid-v5", {{"terminate_when_unhealthy", false}});
   Eigen::VectorXd o4 = v4->Reset(8), o5 = v5->Reset(8);
-  EnvRng rng(9);
+  Rng rng(9);
   for (int t = 0; t <= 20; ++t) {
     ASSERT_EQ(o5.size(), 348);
     ASSERT_EQ(o5, testing::HumanoidV5Observation(o4)) << "step " << t;
@@ -257,7 +257,7 @@ TEST(Humanoid, ForwardRewardIsTheStaleMassCentreVelocityAndCtrlCostUsesTheRawAct
   auto env = MakeUnlimited("Humanoid-v4", {{"terminate_when_unhealthy", false}});
   MujocoEnv& h = AsMujoco(*env);
   env->Reset(5);
-  EnvRng rng(4);
+  Rng rng(4);
   for (int t = 0; t < 30; ++t) {
     const Eigen::Vector3d before = MassCenter(h.model(), h.data());
     const Eigen::VectorXd a =
@@ -290,7 +290,7 @@ TEST(Humanoid, V5ContactCostIsClippedSumOfSquaredExternalForces) {
                                              {"contact_cost_range", Range{-INFINITY, high}}});
     MujocoEnv& h = AsMujoco(*env);
     env->Reset(6);
-    EnvRng rng(5);
+    Rng rng(5);
     bool clipped = false, touched = false;
     for (int t = 0; t < 40; ++t) {
       const Eigen::VectorXd a = HumanoidRandomAction(rng);
@@ -359,7 +359,7 @@ TEST(Humanoid, RandomPolicyFallsAndTheTerminalStepPaysSurviveOnlyInV4) {
     auto env = MakeUnlimited(id);
     MujocoEnv& h = AsMujoco(*env);
     env->Reset(2);
-    EnvRng rng(1);
+    Rng rng(1);
     bool terminated = false;
     for (int t = 0; t < 1000 && !terminated; ++t) {
       const StepResult r = env->Step(HumanoidRandomAction(rng));

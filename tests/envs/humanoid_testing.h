@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "envs/mujoco/mujoco_env.h"
-#include "envs/rng.h"
+#include "core/rng.h"
 #include "tests/envs/env_testing.h"
 
 namespace mnemo::envs::testing {
@@ -351,7 +351,7 @@ inline void ExpectHumanoidModel(const mjModel* m,
 }
 
 // The humanoids' random policy: 17 draws of U(−bound, bound) (the ctrlrange is ±0.4).
-inline Eigen::VectorXd HumanoidRandomAction(EnvRng& rng, double bound = 0.4) {
+inline Eigen::VectorXd HumanoidRandomAction(Rng& rng, double bound = 0.4) {
   return RandomAction(rng, 17, bound);
 }
 

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <limits>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "tests/envs/env_testing.h"
 
 namespace mnemo::envs {
@@ -203,7 +203,7 @@ TEST(InvertedDoublePendulum, RewardFollowsTheStaleTipPositionAndTheHingeVelociti
     auto env = MakeUnlimited(id);
     InvertedDoublePendulum& p = AsIdp(*env);
     env->Reset(2);
-    EnvRng rng(8);
+    Rng rng(8);
     for (int t = 0; t < 30; ++t) {
       const StepResult r = env->Step(Eigen::VectorXd::Constant(1, rng.Uniform(-1, 1)));
       const Eigen::Vector3d tip = p.TipPosition();

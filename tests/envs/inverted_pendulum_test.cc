@@ -8,7 +8,7 @@
 #include <limits>
 #include <numbers>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "tests/envs/env_testing.h"
 
 namespace mnemo::envs {

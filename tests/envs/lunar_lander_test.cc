@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "core/errors.h"
 #include "envs/box2d/lunar_lander_heuristic.h"
-#include "envs/errors.h"
 #include "envs/heuristic.h"
 #include "envs/registry.h"
 #include "tests/envs/env_testing.h"
@@ -30,7 +30,7 @@ LunarLander& AsLander(Env& env) {
 }
 
 // A uniformly random action of the env's space (an index for Discrete(4)).
-Eigen::VectorXd RandomAction(const Space& space, EnvRng& rng) {
+Eigen::VectorXd RandomAction(const Space& space, Rng& rng) {
   if (space.is_discrete()) return Eigen::VectorXd::Constant(1, static_cast<double>(rng.Below(4)));
   Eigen::VectorXd a(space.dim());
   for (int i = 0; i < space.dim(); ++i) a(i) = rng.Uniform(space.low()(i), space.high()(i));
@@ -131,7 +131,8 @@ TEST(LunarLander, BodiesFixturesAndJointsMatchTheSpec) {
   EXPECT_GT(l.leg(0)->GetPosition().x, l.lander()->GetPosition().x);
   EXPECT_LT(l.leg(1)->GetPosition().x, l.lander()->GetPosition().x);
 
-  // Joints: motor 40 N·m at ∓0.3 rad/s, limits [0.4, 0.9] and [−0.9, −0.4], anchors as listed.
+  // Joints: motor 40 N·m at ∓0.3 rad/s, limits [0.4, 0.9] and [−0.9, −0.4] from the reference
+  // angle, anchors as listed.
   int seen = 0;
   for (b2Joint* j = w->GetJointList(); j != nullptr; j = j->GetNext()) {
     ASSERT_EQ(j->GetType(), e_revoluteJoint);
@@ -146,13 +147,60 @@ TEST(LunarLander, BodiesFixturesAndJointsMatchTheSpec) {
     EXPECT_EQ(r->GetMotorSpeed(), static_cast<float>(0.3 * i));
     EXPECT_EQ(r->GetLowerLimit(), static_cast<float>(k == 0 ? 0.4 : -0.9));
     EXPECT_EQ(r->GetUpperLimit(), static_cast<float>(k == 0 ? 0.9 : -0.4));
-    EXPECT_EQ(r->GetReferenceAngle(), 0.0f);
+    // §15.2.6: leg angle − lander angle at creation (leg i at i·0.05, the lander at 0).
+    EXPECT_EQ(r->GetReferenceAngle(), static_cast<float>(i * 0.05)) << k;
     EXPECT_EQ(r->GetLocalAnchorA(), b2Vec2(0, 0));
     EXPECT_EQ(r->GetLocalAnchorB().x, static_cast<float>(i * 20.0 / 30.0));
     EXPECT_EQ(r->GetLocalAnchorB().y, static_cast<float>(18.0 / 30.0));
     ++seen;
   }
   EXPECT_EQ(seen, 2);
+}
+
+// A joint angle pressed against a limit: Box2D 2.4.1 stops motion into a limit at the velocity
+// level and its position solver pushes back only what lies more than b2_angularSlop (2°) beyond
+// it, so the angle rests between the limit and b2_angularSlop past it (1e-4 on the near side is
+// float rounding).
+void ExpectPressedOnLimit(double angle, double limit, bool upper, const std::string& what) {
+  const double beyond = upper ? angle - limit : limit - angle;
+  EXPECT_GE(beyond, -1e-4) << what << ": " << angle << " short of the limit " << limit;
+  EXPECT_LE(beyond, b2_angularSlop) << what << ": " << angle << " too far past " << limit;
+}
+
+// §15.2.6: the limits [0.4, 0.9] (legs[0], i = −1) and [−0.9, −0.4] (legs[1], i = +1) count from
+// the reference angle i·0.05, so a leg's angle relative to the lander stays in [0.35, 0.85] and
+// [−0.85, −0.35]. In flight the motors (0.3·i rad/s, 40 N·m) hold each leg on its inner limit,
+// ±0.35; a torque larger than the motor's pushes it onto its outer limit, ±0.85. With a reference
+// of 0 the legs would rest 0.05 further out (±0.4, ±0.9), more than the slop allows.
+TEST(LunarLander, LegAnglesCountFromTheReferenceAngleUnderLoad) {
+  auto env = MakeUnlimited(kDiscrete);
+  LunarLander& l = AsLander(*env);
+  const auto relative = [&l](int k) { return l.leg(k)->GetAngle() - l.lander()->GetAngle(); };
+  const auto joint_angle = [&l](int k) {
+    for (b2JointEdge* e = l.lander()->GetJointList(); e != nullptr; e = e->next)
+      if (e->other == l.leg(k)) return static_cast<b2RevoluteJoint*>(e->joint)->GetJointAngle();
+    ADD_FAILURE() << "no joint to leg " << k;
+    return 0.0f;
+  };
+  Place(l, 10.0, 12.0);  // high above the pad (3.3): the next 50 steps fall 5 m
+  for (int t = 0; t < 20; ++t) env->Step(Noop(*env));
+  ASSERT_FALSE(l.leg_contact(0) || l.leg_contact(1) || l.game_over());
+  // The motors turn legs[0] down (−0.3 rad/s) and legs[1] up (+0.3 rad/s): the inner limits.
+  ExpectPressedOnLimit(relative(0), 0.35, false, "legs[0] in flight");
+  ExpectPressedOnLimit(relative(1), -0.35, true, "legs[1] in flight");
+  ExpectPressedOnLimit(joint_angle(0), 0.4, false, "joint 0 in flight");
+  ExpectPressedOnLimit(joint_angle(1), -0.4, true, "joint 1 in flight");
+  // Spread the legs with 100 N·m each (opposite, so the assembly gets no net torque).
+  for (int t = 0; t < 30; ++t) {
+    l.leg(0)->ApplyTorque(100.0f, true);
+    l.leg(1)->ApplyTorque(-100.0f, true);
+    env->Step(Noop(*env));
+  }
+  ASSERT_FALSE(l.leg_contact(0) || l.leg_contact(1) || l.game_over());
+  ExpectPressedOnLimit(relative(0), 0.85, true, "legs[0] spread");
+  ExpectPressedOnLimit(relative(1), -0.85, false, "legs[1] spread");
+  ExpectPressedOnLimit(joint_angle(0), 0.9, true, "joint 0 spread");
+  ExpectPressedOnLimit(joint_angle(1), -0.9, false, "joint 1 spread");
 }
 
 TEST(LunarLander, TerrainIsTwoSidedEdgesThroughTheSmoothedHeights) {
@@ -226,7 +274,7 @@ TEST(LunarLander, ObservationIsTheScaledFloat32BodyState) {
   auto env = MakeUnlimited(kContinuous);
   LunarLander& l = AsLander(*env);
   env->Reset(8);
-  EnvRng rng(8);
+  Rng rng(8);
   for (int t = 0; t < 200; ++t) {
     const StepResult r = env->Step(RandomAction(env->action_space(), rng));
     const b2Body* b = l.lander();
@@ -279,7 +327,7 @@ TEST(LunarLander, RewardTermsAddUpAndFollowTheirFormulas) {
   for (const char* id : {kDiscrete, kContinuous}) {
     auto env = Make(id);
     LunarLander& l = AsLander(*env);
-    EnvRng rng(3);
+    Rng rng(3);
     env->Reset(11);
     double prev = Shaping(l.State());  // set by the reset's noop step
     int terminal_steps = 0, steps = 0;
@@ -352,7 +400,7 @@ TEST(LunarLander, SameSeedSameTrajectoryAndResetRebuildsTheWorld) {
       Eigen::VectorXd oa = a->Reset(123), ob = b->Reset(123);
       ASSERT_EQ(oa, ob);
       EXPECT_NE(oa, c->Reset(124));
-      EnvRng actions(7);
+      Rng actions(7);
       std::vector<Eigen::VectorXd> first_episode;
       for (int t = 0; t < 400; ++t) {
         const Eigen::VectorXd act = RandomAction(a->action_space(), actions);
@@ -368,7 +416,7 @@ TEST(LunarLander, SameSeedSameTrajectoryAndResetRebuildsTheWorld) {
       // A used env reset with a seed replays that seed exactly (a fresh world, v3 semantics).
       auto fresh = Make(id, options);
       EXPECT_EQ(a->Reset(55), fresh->Reset(55));
-      EnvRng again(9), again2(9);
+      Rng again(9), again2(9);
       for (int t = 0; t < 100; ++t) {
         const StepResult ra = a->Step(RandomAction(a->action_space(), again));
         const StepResult rf = fresh->Step(RandomAction(fresh->action_space(), again2));
@@ -807,8 +855,8 @@ EpisodeStats RunHeuristic(const char* id, int episodes, const Options& options =
 }
 
 // Measured (Box2D 2.4.1, seeds 1000..1019): LunarLander-v2 20/20 landed at rest, mean return
-// 248.9; LunarLanderContinuous-v2 20/20, mean 262.3. (Seeds 0..499: discrete 500/500, mean 251.9,
-// min 158.8; continuous 499/500, one episode hovering into the time limit, mean 263.1.)
+// 252.2; LunarLanderContinuous-v2 20/20, mean 263.2. (Seeds 0..499: discrete 500/500, mean 254.7,
+// min 198.3; continuous 500/500, mean 264.7, min 151.3.)
 TEST(LunarLanderHeuristic, LandsMostEpisodesWithAMeanReturnWellAbove200) {
   for (const char* id : {kDiscrete, kContinuous}) {
     const EpisodeStats s = RunHeuristic(id, 20);
@@ -822,7 +870,7 @@ TEST(LunarLanderHeuristic, LandsMostEpisodesWithAMeanReturnWellAbove200) {
 TEST(LunarLanderHeuristic, CopesWithOtherGravity) {
   // lunar_lander_heuristic.h: the discrete bang-bang needs no gravity estimate, the continuous
   // controller's integral takes it up. Measured (seeds 1000..1009): gravity −5: 10/10 landed,
-  // means 268.9 (discrete) and 277.5 (continuous); gravity −11.5: 10/10, means 247.0 and 262.6.
+  // means 270.9 (discrete) and 276.7 (continuous); gravity −11.5: 10/10, means 249.8 and 264.0.
   for (const double g : {-5.0, -11.5})
     for (const char* id : {kDiscrete, kContinuous}) {
       const EpisodeStats s = RunHeuristic(id, 10, {{"gravity", g}});
@@ -854,12 +902,12 @@ TEST(LunarLanderHeuristic, DiscreteActionsAreIndicesAndContinuousStayInTheBox) {
 // e.g. the README of github.com/celisun/Playing_atari_with_Reinforcement_Learning reports for
 // LunarLander-v2 "random agent: average r = −2.5, duration = 80 steps/episode" (≈ −200 per
 // episode), and untrained agents' published evaluations on huggingface.co sit around −150 to −210.
-// Measured here over seeds 0..99: discrete −203.5 (sd 139, 92 steps/episode), continuous −224.5
-// (sd 134, 108 steps/episode).
+// Measured here over seeds 0..99: discrete −197.6 (sd 117, 92 steps/episode), continuous −231.6
+// (sd 155, 108 steps/episode).
 TEST(LunarLander, RandomPolicyMeanReturnIsInTheFamiliarRange) {
   for (const char* id : {kDiscrete, kContinuous}) {
     auto env = Make(id);
-    EnvRng rng(env->action_space().is_discrete() ? 1 : 2);
+    Rng rng(env->action_space().is_discrete() ? 1 : 2);
     const int n = 100;
     double mean = 0;
     int crashes = 0;

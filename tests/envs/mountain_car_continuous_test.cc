@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "envs/registry.h"
 #include "tests/envs/classic_testing.h"
 #include "tests/envs/env_testing.h"
@@ -80,7 +80,7 @@ TEST(MountainCarContinuous, TheStateIsFloat32AfterEveryStepAndTheResetDrawIsNot)
   auto env = MakeUnlimited("MountainCarContinuous-v0");
   MountainCarContinuous& car = AsCar(*env);
   int unrounded_resets = 0;
-  EnvRng actions(8);
+  Rng actions(8);
   for (int k = 0; k < 20; ++k) {
     const Eigen::VectorXd obs = env->Reset(100 + k);
     EXPECT_EQ(obs(0), testing::Float32(car.position()));
@@ -221,7 +221,7 @@ TEST(MountainCarContinuous, TimeLimitTruncatesAt999) {
 // Derived here, not from the spec; an episode that reaches the goal scores 100 − (its cost).
 TEST(MountainCarContinuous, RandomPolicyReturnIsMostlyTheActionCostAlone) {
   auto env = Make("MountainCarContinuous-v0");
-  EnvRng actions(99);
+  Rng actions(99);
   const int episodes = 100;
   const double sd = 0.1 * std::sqrt(999 * 4.0 / 45);
   double total = 0;

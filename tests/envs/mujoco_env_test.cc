@@ -9,7 +9,7 @@
 #include <sstream>
 #include <string>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "envs/registry.h"
 
 namespace mnemo::envs {

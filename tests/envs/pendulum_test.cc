@@ -6,7 +6,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "envs/registry.h"
 #include "tests/envs/classic_testing.h"
 #include "tests/envs/env_testing.h"
@@ -121,7 +121,7 @@ TEST(Pendulum, RewardRangeIsMinusSixteenPointTwoSevenToZero) {
   EXPECT_NEAR(worst, -16.27, 0.005);
   p.SetState(0.0, 0.0);
   EXPECT_EQ(env->Step(Eigen::VectorXd::Zero(1)).reward, 0.0);  // the best: −0 = 0
-  EnvRng actions(4);
+  Rng actions(4);
   env->Reset(4);
   for (int t = 0; t < 2000; ++t) {
     const StepResult r = env->Step(Eigen::VectorXd::Constant(1, actions.Uniform(-3, 3)));
@@ -233,7 +233,7 @@ TEST(Pendulum, UnknownOrMistypedOptionsAreRejectedNamingThem) {
 // −620; so 300 episodes give a standard error of about 17.
 TEST(Pendulum, RandomPolicyReturnIsAboutMinusTwelveHundred) {
   auto env = Make("Pendulum-v1");
-  EnvRng actions(2024);
+  Rng actions(2024);
   const int episodes = 300;
   double total = 0;
   env->Reset(1);

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "tests/envs/env_testing.h"
 
 namespace mnemo::envs {
@@ -188,7 +188,7 @@ TEST(Reacher, V4RewardUsesTheDistanceBeforeTheStep) {
   Reacher& r = AsReacher(*env);
   env->Reset(3);
   double before = r.FingertipToTarget().norm();  // from the reset's mj_forward
-  EnvRng rng(5);
+  Rng rng(5);
   for (int t = 0; t < 40; ++t) {
     const Eigen::Vector2d a(rng.Uniform(-1, 1), rng.Uniform(-1, 1));
     const StepResult s = env->Step(a);
@@ -211,7 +211,7 @@ TEST(Reacher, V5RewardUsesTheDistanceAfterTheStepAndItsWeights) {
   Reacher& r = AsReacher(*plain);
   plain->Reset(3);
   weighted->Reset(3);
-  EnvRng rng(5);
+  Rng rng(5);
   for (int t = 0; t < 40; ++t) {
     const Eigen::Vector2d a(rng.Uniform(-1, 1), rng.Uniform(-1, 1));
     const StepResult s = plain->Step(a), w = weighted->Step(a);

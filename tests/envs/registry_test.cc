@@ -5,8 +5,10 @@
 
 #include <limits>
 #include <string>
+#include <thread>
+#include <vector>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "envs/wrappers/time_limit.h"
 
 namespace mnemo::envs {
@@ -22,6 +24,23 @@ TEST(Registry, EveryIssueTaskIsRegistered) {
     auto env = Make(id);
     EXPECT_EQ(env->id(), id);
   }
+}
+
+// The built-ins are registered on first use (builtin_envs.h); two threads racing to that first use
+// see one complete table (ThreadSanitizer runs this in CI: label envs, name *Concurrent*).
+TEST(Registry, ConcurrentFirstUseSeesEveryIdOnce) {
+  std::vector<std::size_t> counts(4, 0);
+  std::vector<std::thread> threads;
+  for (std::size_t t = 0; t < counts.size(); ++t)
+    threads.emplace_back([&counts, t] { counts[t] = RegisteredEnvs().size(); });
+  for (auto& thread : threads) thread.join();
+  for (const std::size_t count : counts) EXPECT_EQ(count, counts[0]);
+  EXPECT_GE(counts[0], 28u);  // 10 MuJoCo tasks × (v4, v5) + 4 Box2D + 4 classic ids
+}
+
+TEST(Registry, RegisteringAnIdTwiceIsRefused) {
+  EnvSpec spec = FindEnv("Pendulum-v1");
+  EXPECT_THROW(RegisterEnv(spec), std::logic_error);
 }
 
 TEST(Registry, UnknownIdListsTheRegisteredOnes) {

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <limits>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 
 namespace mnemo::envs {
 namespace {

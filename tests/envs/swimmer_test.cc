@@ -7,7 +7,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "tests/envs/env_testing.h"
 
 namespace mnemo::envs {
@@ -126,7 +126,7 @@ TEST(Swimmer, FluidDragIsDissipativeAndPropelsAndThereAreNoContacts) {
   // Random actions, far beyond the bounds: still never a contact.
   auto env = MakeUnlimited("Swimmer-v4");
   env->Reset(3);
-  EnvRng rng(4);
+  Rng rng(4);
   for (int t = 0; t < 300; ++t) {
     env->Step(5 * RandomAction(rng, 2));
     ASSERT_EQ(AsMujoco(*env).data()->ncon, 0) << t;
@@ -171,7 +171,7 @@ TEST(Swimmer, RewardTermsAddUpAndFollowTheirFormulas) {
       MakeUnlimited("Swimmer-v4", {{"forward_reward_weight", w_f}, {"ctrl_cost_weight", w_c}});
   Swimmer& s = dynamic_cast<Swimmer&>(env->Unwrapped());
   env->Reset(4);
-  EnvRng rng(5);
+  Rng rng(5);
   for (int t = 0; t < 100; ++t) {
     const Eigen::VectorXd before = s.qpos();
     const Eigen::VectorXd a = 1.5 * RandomAction(rng, 2);  // beyond the bounds: cost sees it raw
@@ -205,7 +205,7 @@ TEST(Swimmer, NeverTerminatesOnlyTheTimeLimitEndsAnEpisode) {
   q(2) = 10.0;  // any heading, any speed
   v(0) = 5.0;
   s.SetState(q, v);
-  EnvRng rng(6);
+  Rng rng(6);
   testing::ExpectTruncatesAt(*env, 1000, [&](int) { return RandomAction(rng, 2); });
 }
 

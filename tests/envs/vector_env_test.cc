@@ -10,9 +10,9 @@
 #include <thread>
 #include <vector>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "envs/registry.h"
-#include "envs/rng.h"
+#include "core/rng.h"
 #include "envs/wrappers/record_episode_statistics.h"
 #include "envs/wrappers/time_limit.h"
 #include "tests/envs/env_testing.h"
@@ -91,7 +91,7 @@ void ExpectSame(const VectorStepResult& a, const VectorStepResult& b, int step) 
   ASSERT_EQ(a.final_info, b.final_info) << "step " << step;
 }
 
-Eigen::MatrixXd RandomActions(EnvRng& rng, int n, const Space& space) {
+Eigen::MatrixXd RandomActions(Rng& rng, int n, const Space& space) {
   Eigen::MatrixXd a(n, space.dim());
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < space.dim(); ++j) a(i, j) = rng.Uniform(space.low()(j), space.high()(j));
@@ -108,7 +108,7 @@ std::pair<int, int> ExpectEqualsOneByOne(const VectorEnv::Factory& factory,
   OneByOne ref(n, factory);
   EXPECT_EQ(vec.num_threads(), std::min(num_threads, n));
   EXPECT_EQ(vec.Reset(17), ref.Reset(17));
-  EnvRng rng(23);
+  Rng rng(23);
   int terminated = 0, truncated = 0;
   for (int t = 0; t < steps; ++t) {
     const Eigen::MatrixXd actions = RandomActions(rng, n, vec.single_action_space());

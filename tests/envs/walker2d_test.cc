@@ -7,7 +7,7 @@
 #include <cmath>
 #include <limits>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "tests/envs/env_testing.h"
 
 namespace mnemo::envs {
@@ -173,7 +173,7 @@ TEST(Walker2d, RewardTermsAddUpAndFollowTheirFormulas) {
                                            {"terminate_when_unhealthy", false}});
   Walker2d& w = dynamic_cast<Walker2d&>(env->Unwrapped());
   env->Reset(4);
-  EnvRng rng(5);
+  Rng rng(5);
   for (int t = 0; t < 100; ++t) {
     const double x_before = w.qpos()(0);
     const Eigen::VectorXd a = 1.5 * RandomAction(rng, 6);  // beyond the bounds: cost sees it raw
@@ -193,7 +193,7 @@ TEST(Walker2d, V4PaysSurviveOnTheTerminalStepV5DoesNot) {
     auto env = MakeUnlimited(version == 4 ? "Walker2d-v4" : "Walker2d-v5");
     Walker2d& w = dynamic_cast<Walker2d&>(env->Unwrapped());
     env->Reset(2);
-    EnvRng rng(1);
+    Rng rng(1);
     bool terminated = false;
     for (int t = 0; t < 3000 && !terminated; ++t) {
       const StepResult r = env->Step(RandomAction(rng, 6));

@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "envs/errors.h"
+#include "core/errors.h"
 #include "envs/registry.h"
-#include "envs/rng.h"
+#include "core/rng.h"
 #include "envs/wrappers/clip_action.h"
 #include "envs/wrappers/normalize_observation.h"
 #include "envs/wrappers/normalize_reward.h"
@@ -28,7 +28,7 @@ namespace {
 
 using testing::FakeEnv;
 
-Eigen::VectorXd UniformVector(EnvRng& rng,
+Eigen::VectorXd UniformVector(Rng& rng,
                               const Eigen::VectorXd& low,
                               const Eigen::VectorXd& high) {
   Eigen::VectorXd x(low.size());
@@ -36,7 +36,7 @@ Eigen::VectorXd UniformVector(EnvRng& rng,
   return x;
 }
 
-Eigen::VectorXd UniformVector(EnvRng& rng, int dim, double low, double high) {
+Eigen::VectorXd UniformVector(Rng& rng, int dim, double low, double high) {
   return UniformVector(rng, Eigen::VectorXd::Constant(dim, low),
                        Eigen::VectorXd::Constant(dim, high));
 }
@@ -68,7 +68,7 @@ TEST(ClipAction, NeverPassesAnOutOfBoundsAction) {
   EXPECT_EQ(env.action_space().low(), space.low());
   EXPECT_EQ(env.action_space().high(), space.high());
   env.Reset(1);
-  EnvRng rng(2);
+  Rng rng(2);
   for (int k = 0; k < 2000; ++k) {
     // Mostly far outside the bounds, sometimes inside, sometimes exactly on them.
     Eigen::VectorXd a = UniformVector(rng, 2, -1e3, 1e3);
@@ -90,7 +90,7 @@ TEST(ClipAction, HopperStepsAsWithTheClippedAction) {
   ClipAction clipped(Make("Hopper-v4"));
   auto plain = Make("Hopper-v4");
   ASSERT_EQ(clipped.Reset(4), plain->Reset(4));
-  EnvRng rng(9);
+  Rng rng(9);
   for (int t = 0; t < 50; ++t) {
     const Eigen::VectorXd a = UniformVector(rng, 3, -3.0, 3.0);
     const StepResult rc = clipped.Step(a);
@@ -131,7 +131,7 @@ TEST(RescaleAction, MapsBoundsToBoundsAndIsAffine) {
   // Coordinate-wise corners, too.
   EXPECT_EQ(env.Transform(Eigen::Vector2d(min(0), max(1))),
             Eigen::VectorXd(Eigen::Vector2d(inner_space.low()(0), inner_space.high()(1))));
-  EnvRng rng(3);
+  Rng rng(3);
   const Eigen::VectorXd scale =
       (inner_space.high() - inner_space.low()).cwiseQuotient(Eigen::VectorXd(max - min));
   for (int k = 0; k < 1000; ++k) {
@@ -156,7 +156,7 @@ TEST(RescaleAction, HopperInUnitIntervalIsHopperInItsOwnBounds) {
   auto plain = Make("Hopper-v4");
   EXPECT_EQ(rescaled.action_space().ToString(), "Box(0.0, 1.0, (3,), float32)");
   ASSERT_EQ(rescaled.Reset(6), plain->Reset(6));
-  EnvRng rng(1);
+  Rng rng(1);
   for (int t = 0; t < 30; ++t) {
     // Dyadic u = k/16, for which both 2u − 1 and lerp(−1, 1, u) are exact.
     Eigen::VectorXd u(3);
@@ -212,7 +212,7 @@ TEST(RunningMeanStd, StartsAtGymnasiumsPriorAndFollowsItsFormula) {
 
 TEST(RunningMeanStd, SingleSampleUpdateIsABatchOfOne) {
   RunningMeanStd a(3), b(3);
-  EnvRng rng(4);
+  Rng rng(4);
   for (int k = 0; k < 50; ++k) {
     const Eigen::VectorXd x = UniformVector(rng, 3, -5.0, 5.0);
     a.Update(x);
@@ -226,7 +226,7 @@ TEST(RunningMeanStd, SingleSampleUpdateIsABatchOfOne) {
 // and variance 1.
 TEST(RunningMeanStd, ParallelUpdateEqualsTwoPassStatisticsOfEverythingSeen) {
   RunningMeanStd rms(3);
-  EnvRng rng(8);
+  Rng rng(8);
   std::vector<Eigen::VectorXd> seen;
   const Eigen::Vector3d offset(5.0, -100.0, 0.0), scale(1.0, 10.0, 1e-3);
   for (int batch_size : {1, 3, 7, 1, 1, 64, 2, 200, 5, 1}) {
@@ -285,10 +285,10 @@ TEST(RunningMeanStd, SaveLoadRoundTripIsBitExact) {
             std::bit_cast<std::uint64_t>(rms.count()));
   // A decimal file with 17 significant digits reads back exactly, too.
   std::ostringstream decimal;
-  decimal << "running_mean_std 5\ncount " << FormatValue(rms.count()) << "\nmean";
-  for (int j = 0; j < 5; ++j) decimal << " " << FormatValue(rms.mean()(j));
+  decimal << "running_mean_std 5\ncount " << FormatNumber(rms.count()) << "\nmean";
+  for (int j = 0; j < 5; ++j) decimal << " " << FormatNumber(rms.mean()(j));
   decimal << "\nvar";
-  for (int j = 0; j < 5; ++j) decimal << " " << FormatValue(rms.var()(j));
+  for (int j = 0; j < 5; ++j) decimal << " " << FormatNumber(rms.var()(j));
   decimal << "\nend\n";
   std::istringstream decimal_in(decimal.str());
   RunningMeanStd from_decimal(5);
@@ -313,7 +313,7 @@ TEST(NormalizeObservation, ReturnsTheObservationNormalisedByStatisticsThatInclud
                 (x(i) - expected_stats.mean()(i)) / std::sqrt(expected_stats.var()(i) + 1e-8));
   };
   check(env.Reset(3), raw->Reset(3));  // reset observations count too
-  EnvRng rng(5);
+  Rng rng(5);
   int resets = 0;
   for (int t = 0; t < 300; ++t) {
     const Eigen::VectorXd a = UniformVector(rng, 3, -1.0, 1.0);
@@ -334,7 +334,7 @@ TEST(NormalizeObservation, FrozenStatisticsStayFixed) {
   NormalizeObservation env(Make("Hopper-v4"));
   auto raw = Make("Hopper-v4");
   env.Reset(1);
-  EnvRng rng(2);
+  Rng rng(2);
   for (int t = 0; t < 40; ++t) env.Step(UniformVector(rng, 3, -1.0, 1.0));
   env.set_update(false);
   const RunningMeanStd frozen = env.statistics();
@@ -356,7 +356,7 @@ TEST(NormalizeObservation, FrozenStatisticsStayFixed) {
 TEST(NormalizeObservation, SaveThenLoadGivesIdenticalOutputsAfterwards) {
   NormalizeObservation trained(Make("Hopper-v4"));
   trained.Reset(11);
-  EnvRng rng(12);
+  Rng rng(12);
   for (int t = 0; t < 150; ++t) {
     if (trained.Step(UniformVector(rng, 3, -1.0, 1.0)).terminated) trained.Reset();
   }
@@ -452,7 +452,7 @@ TEST(NormalizeReward, FollowsTheDiscountedReturnRecursion) {
     raw.Reset(2);
     RunningMeanStd returns(1);
     double R = 0.0;
-    EnvRng rng(3);
+    Rng rng(3);
     int terminations = 0, truncations = 0;
     for (int t = 0; t < 40; ++t) {
       const Eigen::VectorXd a = UniformVector(rng, Eigen::Vector2d(-1, -2), Eigen::Vector2d(1, 3));
@@ -509,7 +509,7 @@ TEST(NormalizeReward, TerminationResetsTheReturnInBothModes) {
 TEST(NormalizeReward, FrozenStatisticsAndSaveLoadGiveIdenticalOutputs) {
   NormalizeReward trained(Make("Hopper-v4"));
   trained.Reset(21);
-  EnvRng rng(22);
+  Rng rng(22);
   for (int t = 0; t < 120; ++t)
     if (trained.Step(UniformVector(rng, 3, -1.0, 1.0)).terminated) trained.Reset();
   std::stringstream file;
@@ -592,7 +592,7 @@ TEST(RecordEpisodeStatistics, RecordsExactReturnsAndLengthsOfEndedEpisodes) {
     int length = 0;
     std::vector<double> returns;
     std::vector<int> lengths;
-    EnvRng rng(4);
+    Rng rng(4);
     for (int t = 0; t < 40; ++t) {
       const StepResult r =
           env.Step(UniformVector(rng, Eigen::Vector2d(-1, -2), Eigen::Vector2d(1, 3)));

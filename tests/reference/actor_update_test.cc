@@ -13,10 +13,10 @@
 #include <string>
 #include <vector>
 
-#include "reference/errors.h"
+#include "core/errors.h"
+#include "core/rng.h"
 #include "reference/gradient_fusion.h"
 #include "reference/perturbed_action.h"
-#include "reference/rng.h"
 #include "tests/support/testing.h"
 
 namespace mnemo {
@@ -38,7 +38,7 @@ Eigen::MatrixXd DrawMatrix(int rows, int cols, double lo, double hi) {
 Eigen::MatrixXd NormalMatrix(int rows, int cols, Rng& rng) {
   Eigen::MatrixXd m(rows, cols);
   for (int j = 0; j < cols; ++j)
-    for (int i = 0; i < rows; ++i) m(i, j) = StandardNormal(rng);
+    for (int i = 0; i < rows; ++i) m(i, j) = rng.Normal();
   return m;
 }
 

@@ -11,8 +11,8 @@
 #include <limits>
 #include <string>
 
-#include "reference/errors.h"
-#include "reference/rng.h"
+#include "core/errors.h"
+#include "core/rng.h"
 #include "tests/support/testing.h"
 
 namespace mnemo {

@@ -20,8 +20,8 @@
 #include <string>
 #include <vector>
 
-#include "reference/errors.h"
-#include "reference/rng.h"
+#include "core/errors.h"
+#include "core/rng.h"
 #include "tests/support/testing.h"
 
 namespace mnemo {
@@ -33,7 +33,7 @@ const bool kRapidCheckSeed = [] { return setenv("RC_PARAMS", "seed=2130", 0) == 
 
 Eigen::VectorXd RandomSimplex(Eigen::Index n, Rng& rng, double floor = 0.05) {
   Eigen::VectorXd p(n);
-  for (Eigen::Index i = 0; i < n; ++i) p(i) = floor + Uniform01(rng);
+  for (Eigen::Index i = 0; i < n; ++i) p(i) = floor + rng.Uniform01();
   return p / p.sum();
 }
 
@@ -219,6 +219,45 @@ TEST(CategoricalFusion, BadInputThrowsNamingField) {
                "p_hist:");
   EXPECT_PRED2(starts_with, message([&] { CategoricalFuse(p, p, Options(-1.0)); }), "epsilon:");
   EXPECT_PRED2(starts_with, message([&] { JensenShannonPointMassCost(0); }), "n:");
+}
+
+// The outcome is reported, never hidden: a plan without mass (plain domain, the first sweep
+// underflows: with p = (1, 0) the column j = 1 sees only K_01 = exp(−log 2/ε) = 0 for ε = 1e-4)
+// gives valid = false with the zero vector and a message; an unconverged plan still gives a
+// probability vector, with converged = false.
+TEST(CategoricalFusion, OutcomeReportsAPlanWithoutMass) {
+  const Eigen::VectorXd p = Eigen::Vector2d(1.0, 0.0), p_hist = Eigen::Vector2d(0.5, 0.5);
+  const CategoricalFusionResult failed =
+      CategoricalFuse(p, p_hist, Options(1e-4, SinkhornDomain::kPlain));
+  EXPECT_FALSE(failed.valid);
+  EXPECT_FALSE(failed.converged);
+  EXPECT_FALSE(failed.ok());
+  EXPECT_TRUE(failed.fused.isZero(0.0));
+  EXPECT_NE(failed.message.find("no mass"), std::string::npos) << failed.message;
+  EXPECT_NE(failed.message.find("underflow"), std::string::npos) << failed.message;
+  // The same request in the log domain has the plan [[½, ½], [0, 0]]: P*ᵀp = p_hist, p̃ = p_hist.
+  // (tol 1e-9: at ε = 1e-4 rounding floors the marginal error near 4 ulp(log 2)/ε ≈ 1e-12,
+  // sinkhorn.h.)
+  const CategoricalFusionResult log =
+      CategoricalFuse(p, p_hist, Options(1e-4, SinkhornDomain::kLog, 1e-9));
+  EXPECT_TRUE(log.ok()) << log.message;
+  EXPECT_TRUE(log.message.empty());
+  EXPECT_NEAR(log.fused(0), 0.5, 1e-12);
+  EXPECT_NEAR(log.fused(1), 0.5, 1e-12);
+}
+
+TEST(CategoricalFusion, OutcomeReportsAnUnconvergedPlan) {
+  Rng rng(31);
+  const Eigen::VectorXd p = RandomSimplex(5, rng), p_hist = RandomSimplex(5, rng);
+  SinkhornOptions one_sweep = Options(0.05);
+  one_sweep.max_iter = 1;
+  const CategoricalFusionResult r = CategoricalFuse(p, p_hist, one_sweep);
+  EXPECT_TRUE(r.valid);
+  EXPECT_FALSE(r.converged);
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(r.message.find("did not converge"), std::string::npos) << r.message;
+  EXPECT_TRUE((r.fused.array() >= 0.0).all());
+  EXPECT_NEAR(r.fused.sum(), 1.0, 1e-14);
 }
 
 // ---- RapidCheck laws -------------------------------------------------------------------------

@@ -8,10 +8,13 @@
 #include <limits>
 #include <string>
 
-#include "reference/errors.h"
+#include "core/errors.h"
+#include "tests/support/testing.h"
 
 namespace mnemo {
 namespace {
+
+using ::mnemo::testing::ExpectThrowsNaming;
 
 DiagGaussian Make(std::initializer_list<double> mean, std::initializer_list<double> std) {
   DiagGaussian g{Eigen::VectorXd(static_cast<Eigen::Index>(mean.size())),
@@ -21,19 +24,6 @@ DiagGaussian Make(std::initializer_list<double> mean, std::initializer_list<doub
   i = 0;
   for (double s : std) g.std(i++) = s;
   return g;
-}
-
-// Expects InvalidArgument whose message starts with "<field>:" and mentions `value`.
-template <typename F>
-void ExpectInvalid(F&& call, const std::string& field, const std::string& value) {
-  try {
-    call();
-    ADD_FAILURE() << "no throw; expected field " << field;
-  } catch (const InvalidArgument& e) {
-    const std::string what = e.what();
-    EXPECT_EQ(what.rfind(field + ":", 0), 0u) << what;
-    EXPECT_NE(what.find(value), std::string::npos) << what;
-  }
 }
 
 TEST(DiagGaussian, ValidGaussianPasses) {
@@ -46,23 +36,23 @@ TEST(DiagGaussian, ValidGaussianPasses) {
 TEST(DiagGaussian, BadInputThrowsNamingField) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
-  ExpectInvalid([] { Make({}, {}).Validate("pi"); }, "pi.mean", "empty");
-  ExpectInvalid([] { Make({0.0, 1.0}, {1.0}).Validate("pi"); }, "pi.std", "size 1");
-  ExpectInvalid([&] { Make({nan}, {1.0}).Validate("pi"); }, "pi.mean", "nan");
-  ExpectInvalid([&] { Make({inf}, {1.0}).Validate(); }, "gaussian.mean", "inf");
-  ExpectInvalid([] { Make({0.0}, {0.0}).Validate("pi"); }, "pi.std", "got 0");
-  ExpectInvalid([] { Make({0.0, 0.0}, {1.0, -1.0}).Validate("pi"); }, "pi.std", "[1]");
-  ExpectInvalid([&] { Make({0.0}, {nan}).Validate("pi"); }, "pi.std", "nan");
-  ExpectInvalid([&] { Make({0.0}, {inf}).Validate("pi"); }, "pi.std", "inf");
-  ExpectInvalid(
+  ExpectThrowsNaming([] { Make({}, {}).Validate("pi"); }, "pi.mean", "empty");
+  ExpectThrowsNaming([] { Make({0.0, 1.0}, {1.0}).Validate("pi"); }, "pi.std", "size 1");
+  ExpectThrowsNaming([&] { Make({nan}, {1.0}).Validate("pi"); }, "pi.mean", "nan");
+  ExpectThrowsNaming([&] { Make({inf}, {1.0}).Validate(); }, "gaussian.mean", "inf");
+  ExpectThrowsNaming([] { Make({0.0}, {0.0}).Validate("pi"); }, "pi.std", "got 0");
+  ExpectThrowsNaming([] { Make({0.0, 0.0}, {1.0, -1.0}).Validate("pi"); }, "pi.std", "[1]");
+  ExpectThrowsNaming([&] { Make({0.0}, {nan}).Validate("pi"); }, "pi.std", "nan");
+  ExpectThrowsNaming([&] { Make({0.0}, {inf}).Validate("pi"); }, "pi.std", "inf");
+  ExpectThrowsNaming(
       [] {
         RequireSameDim(Make({0.0}, {1.0}), Make({0.0, 1.0}, {1.0, 1.0}), "a", "b");
       },
       "b.mean", "size 2");
-  ExpectInvalid([] { RequireSameDim(Make({0.0}, {-1.0}), Make({0.0}, {1.0}), "a", "b"); }, "a.std",
-                "-1");
-  ExpectInvalid([] { RequireSameDim(Make({0.0}, {1.0}), Make({0.0}, {0.0}), "a", "b"); }, "b.std",
-                "0");
+  ExpectThrowsNaming([] { RequireSameDim(Make({0.0}, {-1.0}), Make({0.0}, {1.0}), "a", "b"); },
+                     "a.std", "-1");
+  ExpectThrowsNaming([] { RequireSameDim(Make({0.0}, {1.0}), Make({0.0}, {0.0}), "a", "b"); },
+                     "b.std", "0");
 }
 
 }  // namespace

@@ -12,22 +12,15 @@
 #include <vector>
 
 #include "reference/retrieval.h"
+#include "tests/support/testing.h"
 
 namespace mnemo {
 namespace {
 
+using ::mnemo::testing::ExpectThrowsNaming;
+
 Eigen::VectorXd State(double x) {
   return Eigen::Vector2d(x, -x);
-}
-
-void ExpectInvalid(const std::function<void()>& f, const std::string& field) {
-  try {
-    f();
-    ADD_FAILURE() << "expected InvalidArgument naming '" << field << "', nothing thrown";
-  } catch (const InvalidArgument& e) {
-    EXPECT_EQ(std::string(e.what()).rfind(field + ":", 0), 0u)
-        << "message '" << e.what() << "' does not start with '" << field << ":'";
-  }
 }
 
 // The signals held by `trace`, by index.
@@ -170,9 +163,9 @@ TEST(EvolutionTrace, RetrievalTiesFavourOlderItems) {
 
 TEST(EvolutionTrace, BadInputThrowsNamingField) {
   EvolutionTrace<int> trace;
-  ExpectInvalid([&] { trace.Push(Eigen::Vector2d(std::nan(""), 0.0), 0); }, "state");
+  ExpectThrowsNaming([&] { trace.Push(Eigen::Vector2d(std::nan(""), 0.0), 0); }, "state");
   trace.Push(State(1.0), 1);
-  ExpectInvalid([&] { trace.Push(Eigen::Vector3d(1, 2, 3), 2); }, "state");
+  ExpectThrowsNaming([&] { trace.Push(Eigen::Vector3d(1, 2, 3), 2); }, "state");
   EXPECT_EQ(trace.size(), 1u);
   EXPECT_EQ(trace.pushes(), 1u);  // rejected pushes are not counted
 }

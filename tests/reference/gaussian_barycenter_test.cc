@@ -16,9 +16,9 @@
 #include <string>
 #include <vector>
 
-#include "reference/errors.h"
+#include "core/errors.h"
+#include "core/rng.h"
 #include "reference/gaussian_w2.h"
-#include "reference/rng.h"
 
 namespace mnemo {
 namespace {
@@ -28,8 +28,8 @@ const bool kRapidCheckSeed = [] { return setenv("RC_PARAMS", "seed=4404", 0) == 
 DiagGaussian RandomGaussian(Eigen::Index d, Rng& rng) {
   DiagGaussian g{Eigen::VectorXd(d), Eigen::VectorXd(d)};
   for (Eigen::Index j = 0; j < d; ++j) {
-    g.mean(j) = 2.0 * StandardNormal(rng);
-    g.std(j) = std::pow(10.0, Uniform01(rng) - 0.5);
+    g.mean(j) = 2.0 * rng.Normal();
+    g.std(j) = std::pow(10.0, rng.Uniform01() - 0.5);
   }
   return g;
 }
@@ -42,7 +42,7 @@ std::vector<DiagGaussian> RandomComponents(int n, Eigen::Index d, Rng& rng) {
 
 Eigen::VectorXd RandomWeights(int n, Rng& rng) {
   Eigen::VectorXd w(n);
-  for (int i = 0; i < n; ++i) w(i) = 0.05 + Uniform01(rng);
+  for (int i = 0; i < n; ++i) w(i) = 0.05 + rng.Uniform01();
   return w / w.sum();
 }
 
@@ -82,11 +82,11 @@ TEST(GaussianBarycenter, BarycentreMinimisesWeightedW2) {
     const DiagGaussian b = GaussianBarycenter(c, w);
     const double fb = WeightedW2(b, c, w);
     for (int p = 0; p < 20; ++p) {
-      const double scale = std::pow(10.0, -4.0 * Uniform01(rng));
+      const double scale = std::pow(10.0, -4.0 * rng.Uniform01());
       DiagGaussian q = b;
       for (Eigen::Index j = 0; j < 3; ++j) {
-        q.mean(j) += scale * StandardNormal(rng);
-        q.std(j) *= std::exp(scale * StandardNormal(rng));
+        q.mean(j) += scale * rng.Normal();
+        q.std(j) *= std::exp(scale * rng.Normal());
       }
       const double gap = (q.mean - b.mean).squaredNorm() + (q.std - b.std).squaredNorm();
       const double fq = WeightedW2(q, c, w);
@@ -103,7 +103,7 @@ TEST(GaussianBarycenter, BarycentreMinimisesWeightedW2) {
 Eigen::MatrixXd SampleMixture(const GaussianMixture& mix, Eigen::Index n, Rng& rng) {
   Eigen::MatrixXd x(n, mix.components.front().dim());
   for (Eigen::Index p = 0; p < n; ++p) {
-    const double u = Uniform01(rng);
+    const double u = rng.Uniform01();
     std::size_t i = 0;
     double cumulative = mix.weights(0);
     while (u >= cumulative && i + 1 < mix.components.size())
@@ -169,8 +169,7 @@ TEST(GaussianMixture, LogDensityMatchesDirectSumAndStaysFiniteInTheTails) {
     return std::log(p);
   };
   for (int p = 0; p < 100; ++p) {
-    const Eigen::VectorXd a =
-        2.0 * Eigen::VectorXd::NullaryExpr(2, [&] { return StandardNormal(rng); });
+    const Eigen::VectorXd a = 2.0 * Eigen::VectorXd::NullaryExpr(2, [&] { return rng.Normal(); });
     EXPECT_NEAR(mix.LogDensity(a), direct(a), 1e-12 * (1.0 + std::abs(direct(a))));
   }
   // Far away the direct sum underflows to log 0 = −∞; log-sum-exp stays finite and equals the

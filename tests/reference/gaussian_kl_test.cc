@@ -13,9 +13,9 @@
 #include <numbers>
 #include <string>
 
-#include "reference/errors.h"
+#include "core/errors.h"
+#include "core/rng.h"
 #include "reference/gaussian_w2.h"
-#include "reference/rng.h"
 
 namespace mnemo {
 namespace {
@@ -25,8 +25,8 @@ const bool kRapidCheckSeed = [] { return setenv("RC_PARAMS", "seed=3303", 0) == 
 DiagGaussian RandomGaussian(Eigen::Index d, Rng& rng) {
   DiagGaussian g{Eigen::VectorXd(d), Eigen::VectorXd(d)};
   for (Eigen::Index j = 0; j < d; ++j) {
-    g.mean(j) = StandardNormal(rng);
-    g.std(j) = std::pow(10.0, Uniform01(rng) - 0.5);
+    g.mean(j) = rng.Normal();
+    g.std(j) = std::pow(10.0, rng.Uniform01() - 0.5);
   }
   return g;
 }

@@ -16,8 +16,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "core/rng.h"
 #include "reference/gaussian_prox.h"
-#include "reference/rng.h"
 
 namespace mnemo {
 namespace {
@@ -200,12 +200,12 @@ std::vector<std::vector<double>> Starts(const Problem& p, int sweep) {
 }
 
 Coord RandomCoord(Rng& rng, double mean_spread) {
-  return {mean_spread * StandardNormal(rng), std::pow(10.0, 3.0 * Uniform01(rng) - 2.0),
-          mean_spread * StandardNormal(rng), std::pow(10.0, 3.0 * Uniform01(rng) - 2.0)};
+  return {mean_spread * rng.Normal(), std::pow(10.0, 3.0 * rng.Uniform01() - 2.0),
+          mean_spread * rng.Normal(), std::pow(10.0, 3.0 * rng.Uniform01() - 2.0)};
 }
 
 double RandomRho(Rng& rng) {
-  return std::pow(10.0, 4.0 * Uniform01(rng) - 2.0);
+  return std::pow(10.0, 4.0 * rng.Uniform01() - 2.0);
 }
 
 // Compares the library's answer with an oracle's: objective no worse (up to rounding of f) and,
@@ -240,8 +240,7 @@ TEST(GaussianProxCrosscheck, HandGradientMatchesAutodiff) {
   for (ProxKL dir : {ProxKL::kForward, ProxKL::kReverse}) {
     for (int trial = 0; trial < 50; ++trial) {
       const Problem p{{RandomCoord(rng, 2.0), RandomCoord(rng, 2.0)}, RandomRho(rng), dir};
-      std::array<double, 4> x{StandardNormal(rng), StandardNormal(rng), StandardNormal(rng),
-                              StandardNormal(rng)};
+      std::array<double, 4> x{rng.Normal(), rng.Normal(), rng.Normal(), rng.Normal()};
       std::array<ceres::Jet<double, 4>, 4> xj;
       for (int k = 0; k < 4; ++k) xj[k] = ceres::Jet<double, 4>(x[k], k);
       const ceres::Jet<double, 4> fj = ObjectiveT(p, xj.data());

@@ -10,14 +10,16 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
 
-#include "reference/errors.h"
+#include "core/errors.h"
+#include "core/rng.h"
 #include "reference/gaussian_kl.h"
 #include "reference/gaussian_w2.h"
-#include "reference/rng.h"
+#include "tests/support/testing.h"
 
 namespace mnemo {
 namespace {
@@ -36,14 +38,14 @@ DiagGaussian Gaussian1D(double m, double s) {
 DiagGaussian RandomGaussian(Eigen::Index d, Rng& rng) {
   DiagGaussian g{Eigen::VectorXd(d), Eigen::VectorXd(d)};
   for (Eigen::Index j = 0; j < d; ++j) {
-    g.mean(j) = StandardNormal(rng);
-    g.std(j) = std::pow(10.0, 2.0 * Uniform01(rng) - 1.0);
+    g.mean(j) = rng.Normal();
+    g.std(j) = std::pow(10.0, 2.0 * rng.Uniform01() - 1.0);
   }
   return g;
 }
 
 double RandomRho(Rng& rng) {
-  return std::pow(10.0, 4.0 * Uniform01(rng) - 2.0);
+  return std::pow(10.0, 4.0 * rng.Uniform01() - 2.0);
 }  // [1e-2, 1e2)
 
 double Objective(const DiagGaussian& pi,
@@ -195,11 +197,11 @@ TEST(GaussianProx, ProxBeatsRandomPerturbations) {
       const GaussianProxResult r = GaussianProx(hist, anchor, rho, dir);
       for (int p = 0; p < 50; ++p) {
         // Perturbations of every size from 1e-6 to 1 in (m, log s): global, not only local.
-        const double scale = std::pow(10.0, -6.0 * Uniform01(rng));
+        const double scale = std::pow(10.0, -6.0 * rng.Uniform01());
         DiagGaussian q = r.minimiser;
         for (Eigen::Index j = 0; j < 2; ++j) {
-          q.mean(j) += scale * StandardNormal(rng);
-          q.std(j) *= std::exp(scale * StandardNormal(rng));
+          q.mean(j) += scale * rng.Normal();
+          q.std(j) *= std::exp(scale * rng.Normal());
         }
         // Rounding of the objective itself: a few ulps of its magnitude.
         EXPECT_LE(r.objective, Objective(q, hist, anchor, rho, dir) + 1e-14 * (1.0 + r.objective))
@@ -299,9 +301,9 @@ TEST(GaussianProx, ReverseProxIsGlobalMinimiser) {
   for (const Instance& in : kAdversarial) ExpectGlobalOnGrid(in, 20000);
   Rng rng(5);
   for (int trial = 0; trial < 100; ++trial) {
-    const Instance in{3.0 * StandardNormal(rng), std::pow(10.0, 3.0 * Uniform01(rng) - 2.0),
-                      3.0 * StandardNormal(rng), std::pow(10.0, 3.0 * Uniform01(rng) - 2.0),
-                      std::pow(10.0, 4.0 * Uniform01(rng) - 2.0)};
+    const Instance in{3.0 * rng.Normal(), std::pow(10.0, 3.0 * rng.Uniform01() - 2.0),
+                      3.0 * rng.Normal(), std::pow(10.0, 3.0 * rng.Uniform01() - 2.0),
+                      std::pow(10.0, 4.0 * rng.Uniform01() - 2.0)};
     ExpectGlobalOnGrid(in, 4000);
   }
 }
@@ -314,9 +316,10 @@ TEST(GaussianProx, ReverseObjectiveHasSeveralLocalMinima) {
   Rng rng(6);
   int several = 0, narrow_wins = 0, wide_wins = 0;
   for (int trial = 0; trial < 600; ++trial) {
-    const Instance in{
-        std::pow(10.0, 3.0 * Uniform01(rng) - 1.0), std::pow(10.0, 3.0 * Uniform01(rng) - 2.0), 0.0,
-        std::pow(10.0, 3.0 * Uniform01(rng) - 2.0), std::pow(10.0, 4.0 * Uniform01(rng) - 2.0)};
+    const Instance in{std::pow(10.0, 3.0 * rng.Uniform01() - 1.0),
+                      std::pow(10.0, 3.0 * rng.Uniform01() - 2.0), 0.0,
+                      std::pow(10.0, 3.0 * rng.Uniform01() - 2.0),
+                      std::pow(10.0, 4.0 * rng.Uniform01() - 2.0)};
     const Profile p = ReverseProfileOnGrid(in.m_h, in.s_h, in.m_a, in.s_a, in.rho, 3000);
     if (p.local_minima.size() < 2) continue;
     ++several;
@@ -397,15 +400,9 @@ TEST(GaussianProx, ProxSeparatesOverCoordinates) {
 
 TEST(GaussianProx, BadInputThrowsNamingField) {
   const DiagGaussian good = Gaussian1D(0.0, 1.0);
-  const auto expect_throw = [](auto&& call, const std::string& field, const std::string& value) {
-    try {
-      call();
-      ADD_FAILURE() << "no throw; expected field " << field;
-    } catch (const InvalidArgument& e) {
-      const std::string what = e.what();
-      EXPECT_EQ(what.rfind(field + ":", 0), 0u) << what;
-      EXPECT_NE(what.find(value), std::string::npos) << what;
-    }
+  const auto expect_throw = [](const std::function<void()>& call, const std::string& field,
+                               const std::string& value) {
+    ::mnemo::testing::ExpectThrowsNaming(call, field, value);
   };
   for (ProxKL dir : kBoth) {
     for (double rho : {0.0, -1.0}) {
@@ -428,6 +425,93 @@ TEST(GaussianProx, BadInputThrowsNamingField) {
   }
   expect_throw([] { ParseProxKL("sideways"); }, "kl", "sideways");
   expect_throw([] { ParseProxKL("forward ", "prox.kl"); }, "prox.kl", "forward ");
+}
+
+// The requests that used to abort (a MNEMO_CHECK in the reverse search), with the answers
+// of the closed-form limits they sit in. ρ → ∞: π* → anchor with s* − s_a ≈ (s_h − s_a) s_a²/ρ
+// (first order, ProxTendsToAnchorAsRhoToInfinity), below an ulp of s_a here; s_h ≫ s_a, √ρ: the
+// wide minimum s* = s_h + O(ρ/s_h) = s_h in doubles, where KL(anchor ‖ hist) = log(s_h/s_a) +
+// s_a²/(2 s_h²) − ½.
+TEST(GaussianProx, ExtremeReverseInstancesFollowTheirLimits) {
+  const struct {
+    double m_h, s_h, m_a, s_a, rho;
+  } cases[] = {
+      {0.0, 1.0, 0.0, 1.0, 1e300}, {0.0, 0.5, 0.0, 2.0, 1e250}, {0.0, 1e160, 0.0, 1.0, 1.0}};
+  for (const auto& c : cases) {
+    const GaussianProxResult r =
+        GaussianProx(Gaussian1D(c.m_h, c.s_h), Gaussian1D(c.m_a, c.s_a), c.rho, ProxKL::kReverse);
+    ASSERT_TRUE(r.converged) << r.message;
+    EXPECT_TRUE(r.message.empty());
+    EXPECT_EQ(r.minimiser.mean(0), 0.0);
+    EXPECT_EQ(r.minimiser.std(0), c.rho > 1e100 ? c.s_a : c.s_h) << "rho " << c.rho;
+    EXPECT_TRUE(std::isfinite(r.objective));
+  }
+  const GaussianProxResult wide =
+      GaussianProx(Gaussian1D(0.0, 1e160), Gaussian1D(0.0, 1.0), 1.0, ProxKL::kReverse);
+  EXPECT_NEAR(wide.objective, 160.0 * std::log(10.0) - 0.5, 1e-12);
+}
+
+// Where the numbers leave the range of doubles there is no minimiser to return: converged = false,
+// the message names the coordinate and the reason, the minimiser and the terms are NaN.
+TEST(GaussianProx, UnrepresentableInstancesReportNoMinimiser) {
+  DiagGaussian hist{Eigen::Vector2d(0.0, 1e308), Eigen::Vector2d(1.0, 1.0)};
+  DiagGaussian anchor{Eigen::Vector2d(0.0, -1e308), Eigen::Vector2d(1.0, 1.0)};
+  const GaussianProxResult r = GaussianProx(hist, anchor, 1.0, ProxKL::kReverse);
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.message.rfind("coordinate 1:", 0), 0u) << r.message;
+  EXPECT_NE(r.message.find("overflows"), std::string::npos) << r.message;
+  EXPECT_TRUE(r.minimiser.mean.array().isNaN().all());
+  EXPECT_TRUE(r.minimiser.std.array().isNaN().all());
+  EXPECT_TRUE(std::isnan(r.objective));
+  // The forward closed form: σ_hist / σ_anchor overflows.
+  const GaussianProxResult f = GaussianProx(Gaussian1D(0.0, std::numeric_limits<double>::max()),
+                                            Gaussian1D(0.0, 1e-160), 1e-250, ProxKL::kForward);
+  EXPECT_FALSE(f.converged);
+  EXPECT_EQ(f.message.rfind("coordinate 0:", 0), 0u) << f.message;
+  // Ordinary instances converge with an empty message, in both directions.
+  for (ProxKL dir : kBoth) {
+    const GaussianProxResult ok =
+        GaussianProx(Gaussian1D(0.4, 0.8), Gaussian1D(-0.3, 1.3), 2.0, dir);
+    EXPECT_TRUE(ok.converged);
+    EXPECT_TRUE(ok.message.empty());
+  }
+}
+
+// Over magnitudes 1e-150..1e150 for every parameter, every converged minimiser is a valid Gaussian
+// and no worse than the two obvious candidates, π = hist (objective ρ KL) and π = anchor
+// (objective W_2²(anchor, hist)): the search found a minimum at least as deep as both, whatever
+// the scales.
+TEST(GaussianProx, ProxIsNoWorseThanHistOrAnchorAcrossMagnitudes) {
+  Rng rng(8);
+  const auto magnitude = [&rng](double lo, double hi) {
+    return std::pow(10.0, rng.Uniform(lo, hi));
+  };
+  int compared = 0;
+  for (int trial = 0; trial < 1500; ++trial) {
+    const double sign_h = rng.Below(2) == 0 ? 1.0 : -1.0, sign_a = rng.Below(2) == 0 ? 1.0 : -1.0;
+    const DiagGaussian hist = Gaussian1D(sign_h * magnitude(-150, 150), magnitude(-150, 150));
+    const DiagGaussian anchor = Gaussian1D(sign_a * magnitude(-150, 150), magnitude(-150, 150));
+    const double rho = magnitude(-150, 150);
+    for (ProxKL dir : kBoth) {
+      const GaussianProxResult r = GaussianProx(hist, anchor, rho, dir);
+      if (!r.converged) {
+        ADD_FAILURE() << ToString(dir) << " trial " << trial << ": " << r.message;
+        continue;
+      }
+      EXPECT_NO_THROW(r.minimiser.Validate()) << ToString(dir) << " trial " << trial;
+      if (!std::isfinite(r.objective)) continue;  // an overflowing term: nothing to compare
+      for (const DiagGaussian* candidate : {&hist, &anchor}) {
+        const double f = Objective(*candidate, hist, anchor, rho, dir);
+        if (!std::isfinite(f)) continue;
+        ++compared;
+        EXPECT_LE(r.objective, f + 1e-12 * std::abs(f))
+            << ToString(dir) << " trial " << trial << " hist " << hist.mean(0) << ", "
+            << hist.std(0) << " anchor " << anchor.mean(0) << ", " << anchor.std(0) << " rho "
+            << rho;
+      }
+    }
+  }
+  EXPECT_GT(compared, 1500);
 }
 
 TEST(GaussianProx, DirectionNamesRoundTrip) {

@@ -21,8 +21,8 @@
 #include <string>
 #include <vector>
 
-#include "reference/errors.h"
-#include "reference/rng.h"
+#include "core/errors.h"
+#include "core/rng.h"
 #include "tests/support/testing.h"
 
 namespace mnemo {
@@ -36,7 +36,7 @@ Eigen::MatrixXd Normals(
     Eigen::Index n, Eigen::Index d, Rng& rng, double scale = 1.0, double shift = 0.0) {
   Eigen::MatrixXd x(n, d);
   for (Eigen::Index p = 0; p < n; ++p)
-    for (Eigen::Index j = 0; j < d; ++j) x(p, j) = shift + scale * StandardNormal(rng);
+    for (Eigen::Index j = 0; j < d; ++j) x(p, j) = shift + scale * rng.Normal();
   return x;
 }
 
@@ -270,6 +270,70 @@ TEST(GaussianSampleFusion, BadInputThrowsNamingField) {
   EXPECT_PRED2(starts_with, message([&] { GaussianSampleFuse(g, bad_std, 5, rng, ok); }), "hist");
   DiagGaussian other_dim{Eigen::Vector3d(0.0, 0.0, 0.0), Eigen::Vector3d(1.0, 1.0, 1.0)};
   EXPECT_NE(message([&] { GaussianSampleFuse(g, other_dim, 5, rng, ok); }), "(no throw)");
+}
+
+// The outcome is reported, never hidden: σ̃_j = 0 (a constant source column: every row of Ã is
+// Σ_p P*_pq · 0 = 0) makes `valid` false and the message names the coordinate; an explicit
+// std_floor raises it and says so in `floored`.
+TEST(GaussianSampleFusion, ZeroStdIsReportedOrFlooredOnRequest) {
+  Rng rng(41);
+  Eigen::MatrixXd a = Normals(6, 2, rng), b = Normals(6, 2, rng);
+  a.col(1).setZero();
+  auto options = Options(0.5, SampleTransport::kBarycentricProjection);
+  const GaussianSampleFusionResult bare = GaussianSampleFuse(a, b, options);
+  EXPECT_TRUE(bare.converged) << bare.sinkhorn.message;
+  EXPECT_FALSE(bare.valid);
+  EXPECT_FALSE(bare.ok());
+  EXPECT_EQ(bare.fused.std(1), 0.0);
+  EXPECT_EQ(bare.floored, 0);
+  EXPECT_NE(bare.message.find("coordinate 1"), std::string::npos) << bare.message;
+  EXPECT_THROW(bare.fused.Validate(), InvalidArgument);  // what `valid` = false stands for
+  options.std_floor = 1e-3;
+  const GaussianSampleFusionResult floored = GaussianSampleFuse(a, b, options);
+  EXPECT_TRUE(floored.ok()) << floored.message;
+  EXPECT_TRUE(floored.message.empty());
+  EXPECT_EQ(floored.floored, 1);
+  EXPECT_EQ(floored.fused.std(1), 1e-3);
+  EXPECT_EQ(floored.fused.std(0), bare.fused.std(0));  // above the floor: unchanged
+  EXPECT_NO_THROW(floored.fused.Validate());
+  options.std_floor = -1.0;
+  EXPECT_THROW(GaussianSampleFuse(a, b, options), InvalidArgument);
+}
+
+// A plan without mass (plain domain: K = exp(−C/ε) underflows to 0 everywhere, so the first sweep
+// fails) gives Ã = 0: neither converged nor valid, and the message says both.
+TEST(GaussianSampleFusion, FailedSinkhornIsReported) {
+  Rng rng(42);
+  const Eigen::MatrixXd a = Normals(4, 1, rng), b = Normals(4, 1, rng, 1.0, 100.0);
+  GaussianSampleFusionOptions options = Options(1e-3, SampleTransport::kAsWritten);
+  options.sinkhorn.domain = SinkhornDomain::kPlain;
+  const GaussianSampleFusionResult r = GaussianSampleFuse(a, b, options);
+  EXPECT_FALSE(r.converged);
+  EXPECT_FALSE(r.valid);
+  EXPECT_TRUE(r.sinkhorn.plan.isZero(0.0));
+  EXPECT_NE(r.message.find("not a valid Gaussian"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("Sinkhorn did not converge"), std::string::npos) << r.message;
+  // One sweep in the log domain: a valid Gaussian from an unconverged plan.
+  options.sinkhorn.domain = SinkhornDomain::kLog;
+  options.sinkhorn.epsilon = 0.5;
+  options.sinkhorn.max_iter = 1;
+  const GaussianSampleFusionResult one = GaussianSampleFuse(a, b, options);
+  EXPECT_TRUE(one.valid) << one.message;
+  EXPECT_FALSE(one.converged);
+  EXPECT_NE(one.message.find("did not converge"), std::string::npos) << one.message;
+}
+
+// Squared distances that overflow are bad input, named, not an inf cost passed on to Sinkhorn.
+TEST(GaussianSampleFusion, OverflowingDistancesThrowNamingTarget) {
+  Eigen::MatrixXd a(2, 1), b(2, 1);
+  a << 1e200, -1e200;
+  b << 0.0, 1.0;
+  EXPECT_THROW(GaussianSampleFuse(a, b), InvalidArgument);
+  try {
+    GaussianSampleFuse(a, b);
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("target:", 0), 0u) << e.what();
+  }
 }
 
 // ---- RapidCheck laws -------------------------------------------------------------------------

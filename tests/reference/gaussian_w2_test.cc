@@ -12,8 +12,8 @@
 #include <cstdlib>
 #include <string>
 
-#include "reference/errors.h"
-#include "reference/rng.h"
+#include "core/errors.h"
+#include "core/rng.h"
 
 namespace mnemo {
 namespace {
@@ -23,8 +23,8 @@ const bool kRapidCheckSeed = [] { return setenv("RC_PARAMS", "seed=2202", 0) == 
 DiagGaussian RandomGaussian(Eigen::Index d, Rng& rng) {
   DiagGaussian g{Eigen::VectorXd(d), Eigen::VectorXd(d)};
   for (Eigen::Index j = 0; j < d; ++j) {
-    g.mean(j) = 2.0 * StandardNormal(rng);
-    g.std(j) = std::pow(10.0, 2.0 * Uniform01(rng) - 1.0);
+    g.mean(j) = 2.0 * rng.Normal();
+    g.std(j) = std::pow(10.0, 2.0 * rng.Uniform01() - 1.0);
   }
   return g;
 }
@@ -58,7 +58,7 @@ TEST(GaussianW2, TriangleInequalityIsTightOnAGeodesic) {
   Rng rng(12);
   for (int trial = 0; trial < 100; ++trial) {
     const DiagGaussian a = RandomGaussian(3, rng), c = RandomGaussian(3, rng);
-    const double t = Uniform01(rng);
+    const double t = rng.Uniform01();
     const DiagGaussian b{(1 - t) * a.mean + t * c.mean, (1 - t) * a.std + t * c.std};
     EXPECT_NEAR(W2(a, b) + W2(b, c), W2(a, c), 1e-12 * W2(a, c));
     EXPECT_NEAR(W2(a, b), t * W2(a, c), 1e-12 * W2(a, c));

@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
+#include "core/errors.h"
+#include "core/rng.h"
 #include "reference/adaptive_gate.h"
-#include "reference/errors.h"
-#include "reference/rng.h"
 #include "tests/support/testing.h"
 
 namespace mnemo {
@@ -31,7 +31,7 @@ const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=1033", /*overwrite=
 
 Eigen::VectorXd NormalVector(int n, Rng& rng) {
   Eigen::VectorXd v(n);
-  for (int i = 0; i < n; ++i) v[i] = StandardNormal(rng);
+  for (int i = 0; i < n; ++i) v[i] = rng.Normal();
   return v;
 }
 

@@ -11,7 +11,7 @@
 #include <limits>
 #include <string>
 
-#include "reference/errors.h"
+#include "core/errors.h"
 #include "tests/support/testing.h"
 
 namespace mnemo {

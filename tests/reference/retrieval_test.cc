@@ -14,11 +14,14 @@
 #include <string>
 #include <vector>
 
-#include "reference/errors.h"
-#include "reference/rng.h"
+#include "core/errors.h"
+#include "core/rng.h"
+#include "tests/support/testing.h"
 
 namespace mnemo {
 namespace {
+
+using ::mnemo::testing::ExpectThrowsNaming;
 
 // RapidCheck runs with a fixed seed unless RC_PARAMS is already set (scripts/test.sh sets one).
 [[maybe_unused]] const bool kRapidCheckSeeded =
@@ -31,7 +34,7 @@ const std::vector<Weighting> kAllWeightings = {Weighting::kSoftmax, Weighting::k
 Eigen::MatrixXd RandomMatrix(Eigen::Index rows, Eigen::Index cols, Rng& rng) {
   Eigen::MatrixXd x(rows, cols);
   for (Eigen::Index j = 0; j < cols; ++j)
-    for (Eigen::Index i = 0; i < rows; ++i) x(i, j) = StandardNormal(rng);
+    for (Eigen::Index i = 0; i < rows; ++i) x(i, j) = rng.Normal();
   return x;
 }
 
@@ -43,16 +46,6 @@ RetrievalOptions WithWeighting(Weighting weighting) {
   RetrievalOptions options;
   options.weighting = weighting;
   return options;
-}
-
-void ExpectInvalid(const std::function<void()>& f, const std::string& field) {
-  try {
-    f();
-    ADD_FAILURE() << "expected InvalidArgument naming '" << field << "', nothing thrown";
-  } catch (const InvalidArgument& e) {
-    EXPECT_EQ(std::string(e.what()).rfind(field + ":", 0), 0u)
-        << "message '" << e.what() << "' does not start with '" << field << ":'";
-  }
 }
 
 double MedianOf(std::vector<double> x) {
@@ -312,7 +305,7 @@ TEST(Retrieval, MedianSoftmaxMatchesEq21) {
   const RetrievalOptions options = WithWeighting(Weighting::kMedianSoftmax);
   for (int n : {1, 2, 5, 8}) {
     Eigen::VectorXd scores(n);
-    for (int i = 0; i < n; ++i) scores(i) = 0.8 * std::tanh(StandardNormal(rng));  // d ∈ (0.2, 1.8)
+    for (int i = 0; i < n; ++i) scores(i) = 0.8 * std::tanh(rng.Normal());  // d ∈ (0.2, 1.8)
     const Eigen::VectorXd d = (1.0 - scores.array()).matrix();
     const double median = MedianOf(std::vector<double>(d.data(), d.data() + n));
     const Eigen::VectorXd w = NeighbourWeights(scores, Eigen::VectorXd(), options);
@@ -543,43 +536,46 @@ TEST(Retrieval, BadInputThrowsNamingField) {
   for (double tau : {0.0, -1.0, nan, std::numeric_limits<double>::infinity()}) {
     RetrievalOptions options;
     options.temperature = tau;
-    ExpectInvalid([&] { Retrieve(query, keys, values, options); }, "temperature");
-    ExpectInvalid([&] { NeighbourWeights(Eigen::Vector2d(1, 2), Eigen::VectorXd(), options); },
-                  "temperature");
+    ExpectThrowsNaming([&] { Retrieve(query, keys, values, options); }, "temperature");
+    ExpectThrowsNaming([&] { NeighbourWeights(Eigen::Vector2d(1, 2), Eigen::VectorXd(), options); },
+                       "temperature");
   }
   RetrievalOptions options;
   options.similarity.alpha = 2.0;
-  ExpectInvalid([&] { options.Validate(); }, "alpha");
+  ExpectThrowsNaming([&] { options.Validate(); }, "alpha");
   options = {};
   options.similarity.eps = 0.0;
-  ExpectInvalid([&] { Retrieve(query, keys, values, options); }, "eps");
+  ExpectThrowsNaming([&] { Retrieve(query, keys, values, options); }, "eps");
   options = {};
   options.k_min = 5;
   options.k_max = 4;
-  ExpectInvalid([&] { Retrieve(query, keys, values, options); }, "k_min");
-  ExpectInvalid([&] { NeighbourCount(10, options); }, "k_min");
+  ExpectThrowsNaming([&] { Retrieve(query, keys, values, options); }, "k_min");
+  ExpectThrowsNaming([&] { NeighbourCount(10, options); }, "k_min");
   options.k_max = 0;  // k_min is unused without k_max
   EXPECT_NO_THROW(options.Validate());
-  ExpectInvalid([&] { AdaptiveK(10, 5, 4); }, "k_min");
-  ExpectInvalid([&] { AdaptiveK(10, 0, 0); }, "k_max");
+  ExpectThrowsNaming([&] { AdaptiveK(10, 5, 4); }, "k_min");
+  ExpectThrowsNaming([&] { AdaptiveK(10, 0, 0); }, "k_max");
   options = {};
   options.similarity.kernel = SimilarityKernel::kAttention;
-  ExpectInvalid([&] { Retrieve(query, keys, values, options); }, "w_query");
+  ExpectThrowsNaming([&] { Retrieve(query, keys, values, options); }, "w_query");
   options = {};
-  ExpectInvalid([&] { Retrieve(query, keys, Eigen::MatrixXd::Ones(2, 4), options); },
-                "values rows");
+  ExpectThrowsNaming([&] { Retrieve(query, keys, Eigen::MatrixXd::Ones(2, 4), options); },
+                     "values rows");
   Eigen::MatrixXd bad = values;
   bad(2, 3) = nan;
-  ExpectInvalid([&] { Retrieve(query, keys, bad, options); }, "values");
-  ExpectInvalid([&] { Retrieve(Eigen::Vector3d(1, 2, 3), keys, values, options); }, "keys cols");
-  ExpectInvalid([&] { Retrieve(Eigen::Vector2d(nan, 2), keys, values, options); }, "query");
-  ExpectInvalid([&] { NeighbourWeights(Eigen::Vector2d(nan, 2), Eigen::VectorXd(), options); },
-                "scores");
+  ExpectThrowsNaming([&] { Retrieve(query, keys, bad, options); }, "values");
+  ExpectThrowsNaming([&] { Retrieve(Eigen::Vector3d(1, 2, 3), keys, values, options); },
+                     "keys cols");
+  ExpectThrowsNaming([&] { Retrieve(Eigen::Vector2d(nan, 2), keys, values, options); }, "query");
+  ExpectThrowsNaming([&] { NeighbourWeights(Eigen::Vector2d(nan, 2), Eigen::VectorXd(), options); },
+                     "scores");
   options.weighting = Weighting::kInverseDistance;
-  ExpectInvalid([&] { NeighbourWeights(Eigen::Vector2d(1, 2), Eigen::Vector3d(1, 2, 3), options); },
-                "distances");
-  ExpectInvalid([&] { NeighbourWeights(Eigen::Vector2d(1, 2), Eigen::Vector2d(1, -2), options); },
-                "distances");
+  ExpectThrowsNaming(
+      [&] { NeighbourWeights(Eigen::Vector2d(1, 2), Eigen::Vector3d(1, 2, 3), options); },
+      "distances");
+  ExpectThrowsNaming(
+      [&] { NeighbourWeights(Eigen::Vector2d(1, 2), Eigen::Vector2d(1, -2), options); },
+      "distances");
 }
 
 TEST(Retrieval, ParseInvertsToString) {

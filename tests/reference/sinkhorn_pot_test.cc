@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "reference/rng.h"
+#include "core/rng.h"
 #include "reference/sinkhorn.h"
 
 namespace mnemo {
@@ -151,14 +151,14 @@ class PotRunner {
 
 Eigen::VectorXd RandomSimplex(Eigen::Index n, Rng& rng) {
   Eigen::VectorXd p(n);
-  for (Eigen::Index i = 0; i < n; ++i) p(i) = 0.05 + Uniform01(rng);
+  for (Eigen::Index i = 0; i < n; ++i) p(i) = 0.05 + rng.Uniform01();
   return p / p.sum();
 }
 
 Eigen::MatrixXd RandomSquaredDistances(Eigen::Index n, Eigen::Index m, Rng& rng) {
   Eigen::MatrixXd x(n, 2), y(m, 2);
-  for (Eigen::Index i = 0; i < n; ++i) x.row(i) << Uniform01(rng), Uniform01(rng);
-  for (Eigen::Index j = 0; j < m; ++j) y.row(j) << Uniform01(rng), Uniform01(rng);
+  for (Eigen::Index i = 0; i < n; ++i) x.row(i) << rng.Uniform01(), rng.Uniform01();
+  for (Eigen::Index j = 0; j < m; ++j) y.row(j) << rng.Uniform01(), rng.Uniform01();
   Eigen::MatrixXd c(n, m);
   for (Eigen::Index i = 0; i < n; ++i)
     for (Eigen::Index j = 0; j < m; ++j) c(i, j) = (x.row(i) - y.row(j)).squaredNorm();

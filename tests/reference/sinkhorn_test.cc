@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "reference/errors.h"
-#include "reference/rng.h"
+#include "core/errors.h"
+#include "core/rng.h"
 #include "tests/support/testing.h"
 
 namespace mnemo {
@@ -29,7 +29,7 @@ const bool kRapidCheckSeed = [] { return setenv("RC_PARAMS", "seed=1602", 0) == 
 // A strictly positive probability vector of size n.
 Eigen::VectorXd RandomSimplex(Eigen::Index n, Rng& rng) {
   Eigen::VectorXd p(n);
-  for (Eigen::Index i = 0; i < n; ++i) p(i) = 0.05 + Uniform01(rng);
+  for (Eigen::Index i = 0; i < n; ++i) p(i) = 0.05 + rng.Uniform01();
   return p / p.sum();
 }
 
@@ -37,7 +37,7 @@ Eigen::VectorXd RandomSimplex(Eigen::Index n, Rng& rng) {
 Eigen::MatrixXd RandomPoints(Eigen::Index n, Eigen::Index dim, Rng& rng) {
   Eigen::MatrixXd x(n, dim);
   for (Eigen::Index i = 0; i < n; ++i)
-    for (Eigen::Index k = 0; k < dim; ++k) x(i, k) = Uniform01(rng);
+    for (Eigen::Index k = 0; k < dim; ++k) x(i, k) = rng.Uniform01();
   return x;
 }
 

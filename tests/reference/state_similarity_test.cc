@@ -11,11 +11,14 @@
 #include <string>
 #include <vector>
 
-#include "reference/errors.h"
-#include "reference/rng.h"
+#include "core/errors.h"
+#include "core/rng.h"
+#include "tests/support/testing.h"
 
 namespace mnemo {
 namespace {
+
+using ::mnemo::testing::ExpectThrowsNaming;
 
 // RapidCheck runs with a fixed seed unless RC_PARAMS is already set (scripts/test.sh sets one).
 [[maybe_unused]] const bool kRapidCheckSeeded =
@@ -27,14 +30,14 @@ const std::vector<SimilarityKernel> kAllKernels = {
 
 Eigen::VectorXd RandomVector(Eigen::Index d, Rng& rng) {
   Eigen::VectorXd x(d);
-  for (Eigen::Index j = 0; j < d; ++j) x(j) = StandardNormal(rng);
+  for (Eigen::Index j = 0; j < d; ++j) x(j) = rng.Normal();
   return x;
 }
 
 Eigen::MatrixXd RandomMatrix(Eigen::Index rows, Eigen::Index cols, Rng& rng) {
   Eigen::MatrixXd x(rows, cols);
   for (Eigen::Index j = 0; j < cols; ++j)
-    for (Eigen::Index i = 0; i < rows; ++i) x(i, j) = StandardNormal(rng);
+    for (Eigen::Index i = 0; i < rows; ++i) x(i, j) = rng.Normal();
   return x;
 }
 
@@ -48,17 +51,6 @@ SimilarityOptions OptionsFor(SimilarityKernel kernel, Eigen::Index d_s, std::uin
     options.w_key = RandomMatrix(3, d_s, rng);
   }
   return options;
-}
-
-// Expects `f` to throw InvalidArgument whose message starts with "<field>:".
-void ExpectInvalid(const std::function<void()>& f, const std::string& field) {
-  try {
-    f();
-    ADD_FAILURE() << "expected InvalidArgument naming '" << field << "', nothing thrown";
-  } catch (const InvalidArgument& e) {
-    EXPECT_EQ(std::string(e.what()).rfind(field + ":", 0), 0u)
-        << "message '" << e.what() << "' does not start with '" << field << ":'";
-  }
 }
 
 // A state of dimension d with entries in [-10, 10] on a 0.01 grid, the zero vector 1 time in 5.
@@ -237,7 +229,7 @@ TEST(StateSimilarity, CosineInvariantToPositiveScaling) {
   options.eps = 1e-300;
   for (int trial = 0; trial < 50; ++trial) {
     const Eigen::VectorXd s = RandomVector(5, rng), s_i = RandomVector(5, rng);
-    const double c = std::exp(3.0 * StandardNormal(rng));
+    const double c = std::exp(3.0 * rng.Normal());
     EXPECT_NEAR(Similarity(c * s, s_i, options), Similarity(s, s_i, options), 1e-14);
     EXPECT_NEAR(Similarity(s, c * s_i, options), Similarity(s, s_i, options), 1e-14);
   }
@@ -250,7 +242,7 @@ TEST(StateSimilarity, MixedKernelInvariantToJointScaling) {
   options.eps = 1e-300;
   for (int trial = 0; trial < 50; ++trial) {
     const Eigen::VectorXd s = RandomVector(5, rng), s_i = RandomVector(5, rng);
-    const double c = std::exp(3.0 * StandardNormal(rng));
+    const double c = std::exp(3.0 * rng.Normal());
     EXPECT_NEAR(Similarity(c * s, c * s_i, options), Similarity(s, s_i, options), 1e-14);
   }
 }
@@ -328,47 +320,50 @@ TEST(StateSimilarity, BadInputThrowsNamingField) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   SimilarityOptions options;
   options.alpha = -0.1;
-  ExpectInvalid([&] { Similarity(s, s_i, options); }, "alpha");
+  ExpectThrowsNaming([&] { Similarity(s, s_i, options); }, "alpha");
   options.alpha = 1.5;
-  ExpectInvalid([&] { Similarity(s, s_i, options); }, "alpha");
+  ExpectThrowsNaming([&] { Similarity(s, s_i, options); }, "alpha");
   options.alpha = nan;
-  ExpectInvalid([&] { options.Validate(); }, "alpha");
+  ExpectThrowsNaming([&] { options.Validate(); }, "alpha");
   options = {};
   options.eps = 0.0;
-  ExpectInvalid([&] { Similarity(s, s_i, options); }, "eps");
+  ExpectThrowsNaming([&] { Similarity(s, s_i, options); }, "eps");
   options.eps = -1e-8;
-  ExpectInvalid([&] { SimilarityScores(s, Eigen::MatrixXd(0, 3), options); }, "eps");
+  ExpectThrowsNaming([&] { SimilarityScores(s, Eigen::MatrixXd(0, 3), options); }, "eps");
   options = {};
-  ExpectInvalid([&] { Similarity(s, Eigen::Vector2d(1.0, 2.0), options); }, "s_i");
-  ExpectInvalid([&] { Similarity(Eigen::Vector3d(nan, 0.0, 0.0), s_i, options); }, "s");
-  ExpectInvalid(
+  ExpectThrowsNaming([&] { Similarity(s, Eigen::Vector2d(1.0, 2.0), options); }, "s_i");
+  ExpectThrowsNaming([&] { Similarity(Eigen::Vector3d(nan, 0.0, 0.0), s_i, options); }, "s");
+  ExpectThrowsNaming(
       [&] {
         Similarity(s, Eigen::Vector3d(0.0, std::numeric_limits<double>::infinity(), 0.0), options);
       },
       "s_i");
-  ExpectInvalid([&] { SimilarityScores(s, Eigen::MatrixXd::Ones(2, 4), options); }, "keys cols");
+  ExpectThrowsNaming([&] { SimilarityScores(s, Eigen::MatrixXd::Ones(2, 4), options); },
+                     "keys cols");
   Eigen::MatrixXd bad_keys = Eigen::MatrixXd::Ones(2, 3);
   bad_keys(1, 2) = nan;
-  ExpectInvalid([&] { SimilarityScores(s, bad_keys, options); }, "keys");
-  ExpectInvalid([&] { SimilarityScores(Eigen::Vector3d(nan, 0, 0), bad_keys, options); }, "query");
+  ExpectThrowsNaming([&] { SimilarityScores(s, bad_keys, options); }, "keys");
+  ExpectThrowsNaming([&] { SimilarityScores(Eigen::Vector3d(nan, 0, 0), bad_keys, options); },
+                     "query");
 
   SimilarityOptions attention;
   attention.kernel = SimilarityKernel::kAttention;
-  ExpectInvalid([&] { Similarity(s, s_i, attention); }, "w_query");
+  ExpectThrowsNaming([&] { Similarity(s, s_i, attention); }, "w_query");
   attention.w_query = Eigen::MatrixXd::Ones(2, 3);
-  ExpectInvalid([&] { Similarity(s, s_i, attention); }, "w_key");
+  ExpectThrowsNaming([&] { Similarity(s, s_i, attention); }, "w_key");
   attention.w_key = Eigen::MatrixXd::Ones(4, 3);
-  ExpectInvalid([&] { Similarity(s, s_i, attention); }, "w_key rows");
+  ExpectThrowsNaming([&] { Similarity(s, s_i, attention); }, "w_key rows");
   attention.w_key = Eigen::MatrixXd::Ones(2, 2);
-  ExpectInvalid([&] { Similarity(s, s_i, attention); }, "w_key cols");
+  ExpectThrowsNaming([&] { Similarity(s, s_i, attention); }, "w_key cols");
   attention.w_key = Eigen::MatrixXd::Ones(2, 3);
   attention.w_key(0, 0) = nan;
-  ExpectInvalid([&] { Similarity(s, s_i, attention); }, "w_key");
+  ExpectThrowsNaming([&] { Similarity(s, s_i, attention); }, "w_key");
   attention.w_key(0, 0) = 1.0;
   EXPECT_NO_THROW(Similarity(s, s_i, attention));
-  ExpectInvalid([&] { Similarity(Eigen::Vector2d(1, 2), Eigen::Vector2d(1, 2), attention); }, "s");
-  ExpectInvalid([&] { SimilarityScores(Eigen::Vector2d(1, 2), Eigen::MatrixXd(0, 2), attention); },
-                "query");
+  ExpectThrowsNaming([&] { Similarity(Eigen::Vector2d(1, 2), Eigen::Vector2d(1, 2), attention); },
+                     "s");
+  ExpectThrowsNaming(
+      [&] { SimilarityScores(Eigen::Vector2d(1, 2), Eigen::MatrixXd(0, 2), attention); }, "query");
 }
 
 TEST(StateSimilarity, ProjectionsAreIgnoredByOtherKernels) {
@@ -380,8 +375,8 @@ TEST(StateSimilarity, ProjectionsAreIgnoredByOtherKernels) {
 TEST(StateSimilarity, OverflowThrowsInsteadOfReturningInf) {
   // ‖s − s_i‖² of entries 1e200 is not representable; the kernel refuses instead of returning -inf.
   const Eigen::Vector2d s(1e200, 0.0), s_i(-1e200, 0.0);
-  ExpectInvalid([&] { Similarity(s, s_i, OptionsFor(SimilarityKernel::kEuclidean, 2)); }, "s");
-  ExpectInvalid(
+  ExpectThrowsNaming([&] { Similarity(s, s_i, OptionsFor(SimilarityKernel::kEuclidean, 2)); }, "s");
+  ExpectThrowsNaming(
       [&] { SimilarityScores(s, s_i.transpose(), OptionsFor(SimilarityKernel::kCosine, 2)); },
       "keys");
 }

@@ -6,12 +6,13 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <cstdlib>
 #include <functional>
 #include <initializer_list>
 #include <string>
 
+#include "core/errors.h"
 #include "properties/generators.h"
-#include "reference/errors.h"
 
 namespace mnemo::testing {
 
@@ -43,4 +44,37 @@ inline void ExpectThrowsNaming(const std::function<void()>& f, const std::string
   }
 }
 
+// As above, and the message also contains `value` (the offending value or a word of the problem).
+inline void ExpectThrowsNaming(const std::function<void()>& f,
+                               const std::string& field,
+                               const std::string& value) {
+  try {
+    f();
+    ADD_FAILURE() << "expected InvalidArgument naming " << field;
+  } catch (const InvalidArgument& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind(field + ":", 0), 0u)
+        << "message \"" << what << "\" does not start with \"" << field << ":\"";
+    EXPECT_NE(what.find(value), std::string::npos)
+        << "message \"" << what << "\" does not mention \"" << value << "\"";
+  }
+}
+
+// True when MNEMO_NO_SKIP=1 (CI sets it): a test that cannot run its cross-check must fail there.
+inline bool SkipsAreFailures() {
+  const char* v = std::getenv("MNEMO_NO_SKIP");
+  return v != nullptr && std::string(v) == "1";
+}
+
 }  // namespace mnemo::testing
+
+// A test that cannot run (its oracle or the binary it drives is missing): skipped with the reason
+// in a local run, a failure under MNEMO_NO_SKIP=1. Use as a statement: MNEMO_SKIP_OR_FAIL(reason);
+#define MNEMO_SKIP_OR_FAIL(reason)                                                           \
+  do {                                                                                       \
+    if (::mnemo::testing::SkipsAreFailures()) {                                              \
+      GTEST_FAIL() << (reason) << " (MNEMO_NO_SKIP=1: a test that cannot run is a failure)"; \
+    } else {                                                                                 \
+      GTEST_SKIP() << (reason);                                                              \
+    }                                                                                        \
+  } while (false)

@@ -7,7 +7,7 @@
 #include <algorithm>
 #include <string>
 
-#include "reference/errors.h"
+#include "core/errors.h"
 
 namespace mnemo::theory {
 namespace {

@@ -16,7 +16,7 @@
 
 #include "reference/categorical_fusion.h"
 #include "reference/gaussian_sample_fusion.h"
-#include "reference/rng.h"
+#include "core/rng.h"
 #include "reference/sinkhorn.h"
 #include "theory/audit.h"
 

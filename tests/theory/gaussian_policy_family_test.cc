@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "reference/errors.h"
-#include "reference/rng.h"
+#include "core/errors.h"
+#include "core/rng.h"
 
 namespace mnemo::theory {
 namespace {
@@ -28,7 +28,7 @@ using Eigen::VectorXd;
 // A random probability vector over S states (Dirichlet(1, …, 1)).
 VectorXd RandomStateDistribution(Eigen::Index S, Rng& rng) {
   VectorXd d(S);
-  for (Eigen::Index s = 0; s < S; ++s) d(s) = -std::log1p(-Uniform01(rng));
+  for (Eigen::Index s = 0; s < S; ++s) d(s) = -std::log1p(-rng.Uniform01());
   return d / d.sum();
 }
 

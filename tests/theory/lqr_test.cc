@@ -12,8 +12,8 @@
 #include <cstdlib>
 #include <string>
 
-#include "reference/errors.h"
-#include "reference/rng.h"
+#include "core/errors.h"
+#include "core/rng.h"
 
 namespace mnemo::theory {
 namespace {
@@ -26,7 +26,7 @@ using Eigen::MatrixXd;
 MatrixXd RandomMatrix(Eigen::Index rows, Eigen::Index cols, Rng& rng) {
   MatrixXd m(rows, cols);
   for (Eigen::Index j = 0; j < cols; ++j)
-    for (Eigen::Index i = 0; i < rows; ++i) m(i, j) = StandardNormal(rng);
+    for (Eigen::Index i = 0; i < rows; ++i) m(i, j) = rng.Normal();
   return m;
 }
 

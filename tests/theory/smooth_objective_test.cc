@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "reference/errors.h"
-#include "reference/rng.h"
+#include "core/errors.h"
+#include "core/rng.h"
 
 namespace mnemo::theory {
 namespace {
@@ -28,7 +28,7 @@ using Eigen::VectorXd;
 
 VectorXd RandomVector(Eigen::Index n, double scale, Rng& rng) {
   VectorXd v(n);
-  for (Eigen::Index i = 0; i < n; ++i) v(i) = scale * StandardNormal(rng);
+  for (Eigen::Index i = 0; i < n; ++i) v(i) = scale * rng.Normal();
   return v;
 }
 

@@ -11,8 +11,8 @@
 #include <limits>
 #include <string>
 
-#include "reference/errors.h"
-#include "reference/rng.h"
+#include "core/errors.h"
+#include "core/rng.h"
 
 namespace mnemo::theory {
 namespace {
@@ -29,14 +29,14 @@ double SupNorm(const Eigen::MatrixXd& x) {
 
 VectorXd RandomVector(Eigen::Index n, double scale, Rng& rng) {
   VectorXd v(n);
-  for (Eigen::Index i = 0; i < n; ++i) v(i) = scale * StandardNormal(rng);
+  for (Eigen::Index i = 0; i < n; ++i) v(i) = scale * rng.Normal();
   return v;
 }
 
 MatrixXd RandomMatrix(Eigen::Index rows, Eigen::Index cols, double scale, Rng& rng) {
   MatrixXd m(rows, cols);
   for (Eigen::Index j = 0; j < cols; ++j)
-    for (Eigen::Index i = 0; i < rows; ++i) m(i, j) = scale * StandardNormal(rng);
+    for (Eigen::Index i = 0; i < rows; ++i) m(i, j) = scale * rng.Normal();
   return m;
 }
 
@@ -162,7 +162,7 @@ RC_GTEST_PROP(TabularMdpLaws, OptimalPolicyDominatesRandomPolicies, ()) {
   // V^{π*} ≥ V^π pointwise, hence J(π*) ≥ J(π) for every initial distribution μ₀.
   RC_ASSERT((V - opt.V).maxCoeff() <= kRoundOff * scale * mdp.S);
   VectorXd mu0(mdp.S);
-  for (Eigen::Index s = 0; s < mdp.S; ++s) mu0(s) = -std::log1p(-Uniform01(rng));  // Exp(1)
+  for (Eigen::Index s = 0; s < mdp.S; ++s) mu0(s) = -std::log1p(-rng.Uniform01());  // Exp(1)
   mu0 /= mu0.sum();  // μ₀ ~ Dirichlet(1, …, 1)
   RC_ASSERT(ExpectedReturn(mdp, opt.pi, mu0) >=
             ExpectedReturn(mdp, pi, mu0) - kRoundOff * scale * mdp.S);

@@ -1,10 +1,8 @@
-#include "reference/errors.h"
+#include "core/errors.h"
 
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-
-#include <fmt/format.h>
 
 namespace mnemo {
 namespace internal {
@@ -16,40 +14,51 @@ void CheckFailed(const char* file, int line, const char* condition, const std::s
 }  // namespace internal
 
 void ThrowInvalid(std::string_view field, std::string_view problem) {
-  throw InvalidArgument(fmt::format("{}: {}", field, problem));
+  std::string message(field);
+  message += ": ";
+  message += problem;
+  throw InvalidArgument(message);
 }
 
-std::string FormatNumber(double x) { return fmt::format("{:.17g}", x); }
+std::string FormatNumber(double x) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.17g", x);
+  return buffer;
+}
+
+namespace {
+std::string Where(const Eigen::Ref<const Eigen::MatrixXd>& x, Eigen::Index i, Eigen::Index j) {
+  return x.cols() == 1 ? "[" + std::to_string(i) + "]"
+                       : "[" + std::to_string(i) + "][" + std::to_string(j) + "]";
+}
+}  // namespace
 
 void RequireFinite(double x, std::string_view field) {
-  if (!std::isfinite(x)) ThrowInvalid(field, fmt::format("must be finite (got {})", FormatNumber(x)));
+  if (!std::isfinite(x)) ThrowInvalid(field, "must be finite (got " + FormatNumber(x) + ")");
 }
 
 void RequireFinite(const Eigen::Ref<const Eigen::MatrixXd>& x, std::string_view field) {
   for (Eigen::Index j = 0; j < x.cols(); ++j)
     for (Eigen::Index i = 0; i < x.rows(); ++i)
-      if (!std::isfinite(x(i, j))) {
-        const std::string where =
-            x.cols() == 1 ? fmt::format("[{}]", i) : fmt::format("[{}][{}]", i, j);
-        ThrowInvalid(field, fmt::format("entry {} must be finite (got {})", where,
-                                        FormatNumber(x(i, j))));
-      }
+      if (!std::isfinite(x(i, j)))
+        ThrowInvalid(field, "entry " + Where(x, i, j) + " must be finite (got " +
+                                FormatNumber(x(i, j)) + ")");
 }
 
 void RequirePositive(double x, std::string_view field) {
   if (!std::isfinite(x) || !(x > 0.0))
-    ThrowInvalid(field, fmt::format("must be finite and > 0 (got {})", FormatNumber(x)));
+    ThrowInvalid(field, "must be finite and > 0 (got " + FormatNumber(x) + ")");
 }
 
 void RequireNonNegative(double x, std::string_view field) {
   if (!std::isfinite(x) || !(x >= 0.0))
-    ThrowInvalid(field, fmt::format("must be finite and >= 0 (got {})", FormatNumber(x)));
+    ThrowInvalid(field, "must be finite and >= 0 (got " + FormatNumber(x) + ")");
 }
 
 void RequireInRange(double x, double lo, double hi, std::string_view field) {
   if (!std::isfinite(x) || !(x >= lo && x <= hi))
-    ThrowInvalid(field, fmt::format("must be in [{}, {}] (got {})", FormatNumber(lo),
-                                    FormatNumber(hi), FormatNumber(x)));
+    ThrowInvalid(field, "must be in [" + FormatNumber(lo) + ", " + FormatNumber(hi) + "] (got " +
+                            FormatNumber(x) + ")");
 }
 
 namespace {
@@ -59,12 +68,9 @@ void RequireEach(const Eigen::Ref<const Eigen::MatrixXd>& x, std::string_view fi
   RequireFinite(x, field);
   for (Eigen::Index j = 0; j < x.cols(); ++j)
     for (Eigen::Index i = 0; i < x.rows(); ++i)
-      if (!ok(x(i, j))) {
-        const std::string where =
-            x.cols() == 1 ? fmt::format("[{}]", i) : fmt::format("[{}][{}]", i, j);
-        ThrowInvalid(field,
-                     fmt::format("entry {} must be {} (got {})", where, what, FormatNumber(x(i, j))));
-      }
+      if (!ok(x(i, j)))
+        ThrowInvalid(field, "entry " + Where(x, i, j) + " must be " + std::string(what) +
+                                " (got " + FormatNumber(x(i, j)) + ")");
 }
 }  // namespace
 
@@ -78,7 +84,8 @@ void RequireAllNonNegative(const Eigen::Ref<const Eigen::MatrixXd>& x, std::stri
 
 void RequireSize(Eigen::Index actual, Eigen::Index expected, std::string_view field) {
   if (actual != expected)
-    ThrowInvalid(field, fmt::format("has size {}, expected {}", actual, expected));
+    ThrowInvalid(field, "has size " + std::to_string(actual) + ", expected " +
+                            std::to_string(expected));
 }
 
 void RequireNonEmpty(Eigen::Index size, std::string_view field) {
@@ -91,8 +98,8 @@ void RequireProbabilityVector(const Eigen::Ref<const Eigen::VectorXd>& p, std::s
   RequireAllNonNegative(p, field);
   const double total = p.sum();
   if (std::abs(total - 1.0) > tol)
-    ThrowInvalid(field, fmt::format("must sum to 1 within {} (sums to {})", FormatNumber(tol),
-                                    FormatNumber(total)));
+    ThrowInvalid(field, "must sum to 1 within " + FormatNumber(tol) + " (sums to " +
+                            FormatNumber(total) + ")");
 }
 
 }  // namespace mnemo

@@ -1,8 +1,11 @@
-// Error handling of the Mnemo testbed, in three tiers (ARCHITECTURE.md, Conventions):
-//   1. a broken internal invariant aborts:               MNEMO_CHECK(cond) << ...
+// Error handling of the Mnemo testbed, in three tiers (ARCHITECTURE.md, Conventions), shared by
+// every layer:
+//   1. a broken internal invariant aborts:                 MNEMO_CHECK(cond) << ...
+//      (never reachable from well-formed user input: that is tier 2 or 3);
 //   2. bad user input throws mnemo::InvalidArgument, whose message names the field and the value;
-//   3. numerical outcomes (non-convergence, underflow) come back in a result object.
-// Nothing in reference/ returns NaN silently: inputs are validated on entry, outputs are finite.
+//   3. numerical outcomes (non-convergence, underflow, a NaN in a rollout) come back in a result or
+//      status object, never as silent garbage. SimulationError is the one exception type of this
+//      tier: a physics engine's fatal error, after which the env must be reset.
 #pragma once
 
 #include <Eigen/Core>
@@ -17,6 +20,13 @@ namespace mnemo {
 class InvalidArgument : public std::invalid_argument {
  public:
   using std::invalid_argument::invalid_argument;
+};
+
+// A simulator reported a fatal error (MuJoCo's mju_user_error): the env's state is no longer
+// usable; reset it.
+class SimulationError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 namespace internal {
@@ -48,7 +58,7 @@ class CheckMessage {
 // Throws InvalidArgument("<field>: <problem>").
 [[noreturn]] void ThrowInvalid(std::string_view field, std::string_view problem);
 
-// Formats a double with 17 significant digits, for messages.
+// Formats a double with 17 significant digits (round-trips exactly), for messages.
 std::string FormatNumber(double x);
 
 // Input validation helpers. Each throws InvalidArgument naming `field` and the offending value.
@@ -61,8 +71,14 @@ void RequireAllPositive(const Eigen::Ref<const Eigen::MatrixXd>& x, std::string_
 void RequireAllNonNegative(const Eigen::Ref<const Eigen::MatrixXd>& x, std::string_view field);
 void RequireSize(Eigen::Index actual, Eigen::Index expected, std::string_view field);
 void RequireNonEmpty(Eigen::Index size, std::string_view field);
-// A probability vector: finite, non-negative, sums to 1 within `tol` (absolute).
+
+// The tolerance rule for probability vectors: every entry finite and >= 0, and |Σ p − 1| <= tol,
+// ABSOLUTE, with tol = 1e-9 by default. That is tight for doubles (a sum of n doubles each within
+// one ulp errs by about n · 1.1e-16) but far tighter than float32 (ε = 1.2e-7): a caller holding
+// float32 probabilities (the agents' networks) must widen them to double and renormalise (divide
+// by their double sum) before calling an operator of reference/, or pass its own tol.
+inline constexpr double kProbabilitySumTolerance = 1e-9;
 void RequireProbabilityVector(const Eigen::Ref<const Eigen::VectorXd>& p, std::string_view field,
-                              double tol = 1e-9);
+                              double tol = kProbabilitySumTolerance);
 
 }  // namespace mnemo

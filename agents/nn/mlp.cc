@@ -1,0 +1,253 @@
+#include "agents/nn/mlp.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include "agents/nn/serialize.h"
+#include "core/errors.h"
+
+namespace mnemo::nn {
+namespace {
+
+using Eigen::Index;
+
+MatrixMap View(Eigen::VectorXf& storage, Index rows, Index cols) {
+  return {storage.data(), rows, cols};
+}
+
+}  // namespace
+
+void MlpOptions::Validate(std::string_view field) const {
+  const std::string f(field);
+  if (input_dim < 1)
+    ThrowInvalid(f + ".input_dim", "must be >= 1 (got " + std::to_string(input_dim) + ")");
+  if (output_dim < 1)
+    ThrowInvalid(f + ".output_dim", "must be >= 1 (got " + std::to_string(output_dim) + ")");
+  for (std::size_t i = 0; i < hidden.size(); ++i)
+    if (hidden[i] < 1)
+      ThrowInvalid(f + ".hidden[" + std::to_string(i) + "]",
+                   "must be >= 1 (got " + std::to_string(hidden[i]) + ")");
+  if (head != OutputHead::kScaledTanh) {
+    if (!action_low.empty() || !action_high.empty())
+      ThrowInvalid(f + ".action_low", "bounds are only used by the scaled_tanh head (head is " +
+                                          std::string(OutputHeadName(head)) + ")");
+    return;
+  }
+  const auto n = static_cast<std::size_t>(output_dim);
+  if (action_low.size() != n)
+    ThrowInvalid(f + ".action_low", "needs output_dim = " + std::to_string(n) +
+                                        " entries (got size " + std::to_string(action_low.size()) +
+                                        ")");
+  if (action_high.size() != n)
+    ThrowInvalid(f + ".action_high", "needs output_dim = " + std::to_string(n) +
+                                         " entries (got size " +
+                                         std::to_string(action_high.size()) + ")");
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string idx = "[" + std::to_string(i) + "]";
+    RequireFinite(action_low[i], f + ".action_low" + idx);
+    RequireFinite(action_high[i], f + ".action_high" + idx);
+    if (!(action_low[i] < action_high[i]))
+      ThrowInvalid(f + ".action_high" + idx, "must exceed action_low" + idx + " = " +
+                                                 FormatNumber(action_low[i]) + " (got " +
+                                                 FormatNumber(action_high[i]) + ")");
+  }
+}
+
+Mlp::Mlp(MlpOptions options) : options_(std::move(options)) {
+  options_.Validate();
+  // Layer l maps in_[l] → out_[l]; widths: input, hidden..., output.
+  std::vector<int> widths = {options_.input_dim};
+  widths.insert(widths.end(), options_.hidden.begin(), options_.hidden.end());
+  widths.push_back(options_.output_dim);
+  Index offset = 0;
+  for (std::size_t l = 0; l + 1 < widths.size(); ++l) {
+    in_.push_back(widths[l]);
+    out_.push_back(widths[l + 1]);
+    w_offset_.push_back(offset);
+    offset += Index{widths[l]} * widths[l + 1];
+    b_offset_.push_back(offset);
+    offset += widths[l + 1];
+  }
+  max_width_ = *std::max_element(widths.begin(), widths.end());
+  params_ = Eigen::VectorXf::Zero(offset);
+  grads_ = Eigen::VectorXf::Zero(offset);
+  act_.resize(in_.size());
+  if (options_.head == OutputHead::kScaledTanh) {
+    const Index n = options_.output_dim;
+    centre_.resize(n);
+    half_range_.resize(n);
+    low_ = Eigen::Map<const Eigen::VectorXf>(options_.action_low.data(), n);
+    high_ = Eigen::Map<const Eigen::VectorXf>(options_.action_high.data(), n);
+    for (Index i = 0; i < n; ++i) {
+      // c = (high + low)/2, r = (high − low)/2, in double then rounded once
+      const double lo = options_.action_low[i];
+      const double hi = options_.action_high[i];
+      centre_(i) = static_cast<float>(0.5 * (hi + lo));
+      half_range_(i) = static_cast<float>(0.5 * (hi - lo));
+    }
+  }
+}
+
+void Mlp::EnsureCapacity(Index batch) {
+  if (batch <= capacity_) return;
+  capacity_ = batch;
+  x_.resize(Index{input_dim()} * batch);
+  for (int l = 0; l < num_layers(); ++l) act_[l].resize(Index{out_[l]} * batch);
+  if (options_.head == OutputHead::kScaledTanh) tanh_.resize(Index{output_dim()} * batch);
+  grad_a_.resize(Index{max_width_} * batch);
+  grad_b_.resize(Index{max_width_} * batch);
+  dx_.resize(Index{input_dim()} * batch);
+  ones_ = Eigen::VectorXf::Ones(batch);
+}
+
+ConstMatrixMap Mlp::Forward(const Eigen::Ref<const Eigen::MatrixXf>& x) {
+  MNEMO_CHECK(x.rows() == input_dim())
+      << "Mlp::Forward: x has " << x.rows() << " rows, expected " << input_dim();
+  MNEMO_CHECK(x.cols() >= 1) << "Mlp::Forward: empty batch";
+  const Index batch = x.cols();
+  EnsureCapacity(batch);
+  batch_ = batch;
+  MatrixMap input = View(x_, input_dim(), batch);
+  input = x;  // kept for dL/dW₀ = δ₀ xᵀ
+  const int last = num_layers() - 1;
+  for (int l = 0; l <= last; ++l) {
+    ConstMatrixMap h_prev = l == 0 ? ConstMatrixMap(x_.data(), in_[0], batch)
+                                   : ConstMatrixMap(act_[l - 1].data(), in_[l], batch);
+    const bool scaled_head = l == last && options_.head == OutputHead::kScaledTanh;
+    // z_l = W_l h_{l−1} + b_l (the head's z goes to tanh_, its output a to act_)
+    MatrixMap z = View(scaled_head ? tanh_ : act_[l], out_[l], batch);
+    LinearForward(weight(l), bias(l), h_prev, z, gemm_);
+    if (l < last) {
+      ActivateInPlace(options_.activation, z);  // h_l = act(z_l)
+    } else if (options_.head == OutputHead::kTanh) {
+      ActivateInPlace(Activation::kTanh, z);  // y = tanh z
+    } else if (scaled_head) {
+      ScaledTanhForward(centre_, half_range_, low_, high_, z,
+                        View(act_[l], out_[l], batch));  // y = c + r tanh z
+    }
+  }
+  return output();
+}
+
+void Mlp::Backward(const Eigen::Ref<const Eigen::MatrixXf>& dy,
+                   ParamGrad param_grad,
+                   bool want_input_grad) {
+  MNEMO_CHECK(batch_ >= 1) << "Mlp::Backward before Forward";
+  MNEMO_CHECK(dy.rows() == output_dim() && dy.cols() == batch_)
+      << "Mlp::Backward: dy is " << dy.rows() << "×" << dy.cols() << ", expected " << output_dim()
+      << "×" << batch_;
+  if (param_grad == ParamGrad::kSkip && !want_input_grad) return;
+  const Index batch = batch_;
+  const bool accumulate = param_grad == ParamGrad::kAccumulate;
+  const int last = num_layers() - 1;
+
+  // δ_L = dL/dz_L from dL/dy through the head.
+  MatrixMap delta = View(grad_a_, output_dim(), batch);
+  delta = dy;
+  if (options_.head == OutputHead::kTanh) {
+    ActivationBackwardInPlace(Activation::kTanh, View(act_[last], output_dim(), batch), delta);
+  } else if (options_.head == OutputHead::kScaledTanh) {
+    ScaledTanhBackwardInPlace(half_range_, View(tanh_, output_dim(), batch), delta);
+  }
+
+  Eigen::VectorXf* delta_store = &grad_a_;
+  Eigen::VectorXf* next_store = &grad_b_;
+  for (int l = last; l >= 0; --l) {
+    ConstMatrixMap d(delta_store->data(), out_[l], batch);
+    ConstMatrixMap h_prev = l == 0 ? ConstMatrixMap(x_.data(), in_[0], batch)
+                                   : ConstMatrixMap(act_[l - 1].data(), in_[l], batch);
+    if (param_grad != ParamGrad::kSkip)  // dL/dW_l = δ_l h_{l−1}ᵀ, dL/db_l = δ_l 1
+      LinearParamGrad(d, h_prev, ones_.head(batch), accumulate, weight_grad(l), bias_grad(l),
+                      gemm_);
+    if (l == 0) {
+      if (want_input_grad) LinearInputGrad(weight(0), d, View(dx_, in_[0], batch), gemm_);
+      break;
+    }
+    // dL/dh_{l−1} = W_lᵀ δ_l, then δ_{l−1} = dL/dh_{l−1} ⊙ act'(h_{l−1})
+    MatrixMap g = View(*next_store, in_[l], batch);
+    LinearInputGrad(weight(l), d, g, gemm_);
+    ActivationBackwardInPlace(options_.activation, h_prev, g);
+    std::swap(delta_store, next_store);
+  }
+}
+
+void Mlp::RequireSameArchitecture(const Mlp& other, std::string_view field) const {
+  const std::string f(field);
+  const MlpOptions& a = options_;
+  const MlpOptions& b = other.options_;
+  auto differ = [&](const std::string& member, const std::string& mine, const std::string& theirs) {
+    ThrowInvalid(f + "." + member,
+                 "architectures differ (this network has " + mine + ", the other " + theirs + ")");
+  };
+  if (a.input_dim != b.input_dim)
+    differ("input_dim", std::to_string(a.input_dim), std::to_string(b.input_dim));
+  if (a.output_dim != b.output_dim)
+    differ("output_dim", std::to_string(a.output_dim), std::to_string(b.output_dim));
+  if (a.hidden != b.hidden)
+    differ("hidden", std::to_string(a.hidden.size()) + " layers",
+           std::to_string(b.hidden.size()) + " layers or other widths");
+  if (a.activation != b.activation)
+    differ("activation", std::string(ActivationName(a.activation)),
+           std::string(ActivationName(b.activation)));
+  if (a.head != b.head)
+    differ("head", std::string(OutputHeadName(a.head)), std::string(OutputHeadName(b.head)));
+}
+
+void Mlp::CopyParamsFrom(const Mlp& other) {
+  RequireSameArchitecture(other, "mlp");
+  params_ = other.params_;  // same size: no allocation
+}
+
+void Mlp::Save(std::ostream& out) const {
+  BinaryWriter w(out);
+  w.Header(RecordKind::kMlp);
+  w.U32(static_cast<std::uint32_t>(options_.input_dim));
+  w.U32(static_cast<std::uint32_t>(options_.hidden.size()));
+  for (int h : options_.hidden) w.U32(static_cast<std::uint32_t>(h));
+  w.U32(static_cast<std::uint32_t>(options_.output_dim));
+  w.U32(static_cast<std::uint32_t>(options_.activation));
+  w.U32(static_cast<std::uint32_t>(options_.head));
+  w.U32(static_cast<std::uint32_t>(options_.action_low.size()));
+  w.F32s(options_.action_low.data(), options_.action_low.size());
+  w.F32s(options_.action_high.data(), options_.action_high.size());
+  w.U64(static_cast<std::uint64_t>(params_.size()));
+  w.F32s(params_.data(), static_cast<std::size_t>(params_.size()));
+}
+
+void Mlp::Load(std::istream& in) {
+  BinaryReader r(in);
+  const std::string net = "this network";
+  r.Header(RecordKind::kMlp, "mlp");
+  r.ExpectU32(static_cast<std::uint32_t>(options_.input_dim), "mlp.input_dim", net);
+  r.ExpectU32(static_cast<std::uint32_t>(options_.hidden.size()), "mlp.hidden.size", net);
+  for (std::size_t i = 0; i < options_.hidden.size(); ++i)
+    r.ExpectU32(static_cast<std::uint32_t>(options_.hidden[i]),
+                "mlp.hidden[" + std::to_string(i) + "]", net);
+  r.ExpectU32(static_cast<std::uint32_t>(options_.output_dim), "mlp.output_dim", net);
+  r.ExpectU32(static_cast<std::uint32_t>(options_.activation), "mlp.activation", net);
+  r.ExpectU32(static_cast<std::uint32_t>(options_.head), "mlp.head", net);
+  const std::size_t n_bounds = options_.action_low.size();
+  r.ExpectU32(static_cast<std::uint32_t>(n_bounds), "mlp.action_bounds.size", net);
+  std::vector<float> low(n_bounds), high(n_bounds);
+  r.F32s(low.data(), n_bounds, "mlp.action_low");
+  r.F32s(high.data(), n_bounds, "mlp.action_high");
+  for (std::size_t i = 0; i < n_bounds; ++i) {
+    // Bounds compared as bits: the stored network must act on the same box.
+    if (std::memcmp(&low[i], &options_.action_low[i], sizeof(float)) != 0)
+      ThrowInvalid("mlp.action_low[" + std::to_string(i) + "]",
+                   "stored " + FormatNumber(low[i]) + ", this network has " +
+                       FormatNumber(options_.action_low[i]));
+    if (std::memcmp(&high[i], &options_.action_high[i], sizeof(float)) != 0)
+      ThrowInvalid("mlp.action_high[" + std::to_string(i) + "]",
+                   "stored " + FormatNumber(high[i]) + ", this network has " +
+                       FormatNumber(options_.action_high[i]));
+  }
+  r.ExpectU64(static_cast<std::uint64_t>(params_.size()), "mlp.params.size", net);
+  Eigen::VectorXf loaded(params_.size());
+  r.F32s(loaded.data(), static_cast<std::size_t>(loaded.size()), "mlp.params");
+  params_.swap(loaded);  // commit only once everything has been read and checked
+}
+
+}  // namespace mnemo::nn

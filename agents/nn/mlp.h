@@ -1,0 +1,129 @@
+// A multilayer perceptron in float32 with a hand-written backward pass:
+//   x → Linear → act → … → Linear → act → Linear → head → y
+// with `hidden` sizes, one hidden activation (ReLU or Tanh) and an output head (identity for
+// critics, tanh, or the deterministic actor's ScaledTanh a = c + r ⊙ tanh z onto [low, high];
+// layers.h has every layer's equations).
+//
+// Parameters θ live in ONE flat float vector, layer by layer (W_l column-major, then b_l), and so
+// do their gradients: Adam, clipping, Polyak averaging and save/load are single loops over it.
+// Minibatches are column-major, features × batch (layers.h says why). Forward keeps the
+// post-activation values; Backward then gives dL/dθ and, when asked, dL/dx (the critic's input
+// gradient that DDPG/TD3 need for ∂Q/∂a).
+//
+// Allocation: the workspaces grow to the largest batch seen and are then reused, so Forward and
+// Backward do not touch the heap once a batch of that size or larger has been through both
+// (tests/agents/nn_alloc_test.cc checks it). An input that is not a plain column-major float
+// matrix (e.g. an expression) is evaluated into a temporary by Eigen::Ref: pass a matrix, a Map or
+// a block of whole columns.
+#pragma once
+
+#include <Eigen/Core>
+#include <iosfwd>
+#include <string_view>
+#include <vector>
+
+#include "agents/nn/gemm.h"
+#include "agents/nn/layers.h"
+
+namespace mnemo::nn {
+
+struct MlpOptions {
+  int input_dim = 0;                          // required, >= 1
+  std::vector<int> hidden = {256, 256};       // hidden widths, each >= 1 (CleanRL's DDPG/TD3 sizes)
+  int output_dim = 0;                         // required, >= 1
+  Activation activation = Activation::kRelu;  // hidden activation (CleanRL's DDPG/TD3: ReLU)
+  OutputHead head = OutputHead::kIdentity;    // identity (critic), tanh, scaled_tanh (actor)
+  // kScaledTanh only: the action bounds, output_dim entries each, finite, low < high.
+  std::vector<float> action_low;
+  std::vector<float> action_high;
+
+  // Throws InvalidArgument("<field>.<member>: …") naming the value.
+  void Validate(std::string_view field = "mlp") const;
+};
+
+// How Backward treats dL/dθ.
+enum class ParamGrad {
+  kSkip,  // leave grads() untouched (e.g. ∂Q/∂a through a critic that is not being trained)
+  kOverwrite,   // grads() = dL/dθ
+  kAccumulate,  // grads() += dL/dθ (torch's .grad semantics across several backward calls)
+};
+
+class Mlp {
+ public:
+  // Validates the options; parameters and gradients start at zero (see init.h).
+  explicit Mlp(MlpOptions options);
+
+  const MlpOptions& options() const { return options_; }
+  int input_dim() const { return options_.input_dim; }
+  int output_dim() const { return options_.output_dim; }
+  int num_layers() const { return static_cast<int>(in_.size()); }  // Linear layers
+  int layer_in(int l) const { return in_[l]; }
+  int layer_out(int l) const { return out_[l]; }
+  Eigen::Index num_params() const { return params_.size(); }
+
+  // The flat θ and dL/dθ, and views of layer l's W (out×in) and b inside them.
+  Eigen::Map<Eigen::VectorXf> params() { return {params_.data(), params_.size()}; }
+  Eigen::Map<const Eigen::VectorXf> params() const { return {params_.data(), params_.size()}; }
+  Eigen::Map<Eigen::VectorXf> grads() { return {grads_.data(), grads_.size()}; }
+  Eigen::Map<const Eigen::VectorXf> grads() const { return {grads_.data(), grads_.size()}; }
+  MatrixMap weight(int l) { return {params_.data() + w_offset_[l], out_[l], in_[l]}; }
+  ConstMatrixMap weight(int l) const { return {params_.data() + w_offset_[l], out_[l], in_[l]}; }
+  Eigen::Map<Eigen::VectorXf> bias(int l) { return {params_.data() + b_offset_[l], out_[l]}; }
+  Eigen::Map<const Eigen::VectorXf> bias(int l) const {
+    return {params_.data() + b_offset_[l], out_[l]};
+  }
+  MatrixMap weight_grad(int l) { return {grads_.data() + w_offset_[l], out_[l], in_[l]}; }
+  Eigen::Map<Eigen::VectorXf> bias_grad(int l) { return {grads_.data() + b_offset_[l], out_[l]}; }
+  void ZeroGrad() { grads_.setZero(); }
+
+  // The head's c = (high + low)/2 and r = (high − low)/2 (empty unless kScaledTanh).
+  const Eigen::VectorXf& action_centre() const { return centre_; }
+  const Eigen::VectorXf& action_half_range() const { return half_range_; }
+
+  // y = f(x) for x: input_dim × B (B >= 1). The result stays valid until the next Forward.
+  ConstMatrixMap Forward(const Eigen::Ref<const Eigen::MatrixXf>& x);
+  // The last Forward's output (output_dim × B).
+  ConstMatrixMap output() const { return {act_[num_layers() - 1].data(), output_dim(), batch_}; }
+
+  // Backpropagates dy = dL/dy (output_dim × B, the B of the last Forward) through that Forward:
+  // dL/dθ into grads() as `param_grad` says, and dL/dx into input_grad() when `want_input_grad`.
+  void Backward(const Eigen::Ref<const Eigen::MatrixXf>& dy,
+                ParamGrad param_grad = ParamGrad::kOverwrite,
+                bool want_input_grad = false);
+  // dL/dx of the last Backward that asked for it (input_dim × B).
+  ConstMatrixMap input_grad() const { return {dx_.data(), input_dim(), batch_}; }
+
+  // Copies θ from a network of the same architecture (InvalidArgument otherwise).
+  void CopyParamsFrom(const Mlp& other);
+  // Throws InvalidArgument("<field>.<member>: …") unless `other` has this architecture.
+  void RequireSameArchitecture(const Mlp& other, std::string_view field) const;
+
+  // θ and the architecture, in the versioned binary format of serialize.h; Load checks that the
+  // stored architecture is this one (InvalidArgument naming the field) and leaves θ unchanged on
+  // any error.
+  void Save(std::ostream& out) const;
+  void Load(std::istream& in);
+
+ private:
+  void EnsureCapacity(Eigen::Index batch);
+
+  MlpOptions options_;
+  std::vector<int> in_, out_;                      // per Linear layer
+  std::vector<Eigen::Index> w_offset_, b_offset_;  // into params_ / grads_
+  Eigen::VectorXf params_, grads_;
+  Eigen::VectorXf centre_, half_range_, low_, high_;  // ScaledTanh head
+
+  // Workspaces, sized for `capacity_` samples, viewed at the current `batch_`.
+  Eigen::Index capacity_ = 0;
+  Eigen::Index batch_ = 0;
+  Eigen::VectorXf x_;                 // copy of the input (input_dim × B)
+  std::vector<Eigen::VectorXf> act_;  // post-activation of each layer; the last is y
+  Eigen::VectorXf tanh_;              // ScaledTanh head: t = tanh z
+  Eigen::VectorXf grad_a_, grad_b_;   // ping-pong buffers for dL/d(activations)
+  Eigen::VectorXf dx_;                // dL/dx
+  Eigen::VectorXf ones_;              // 1 (B), for dL/db = δ 1
+  int max_width_ = 0;
+  GemmWorkspace gemm_;
+};
+
+}  // namespace mnemo::nn

@@ -1,0 +1,193 @@
+// agents/nn: one forward + backward pass of a critic-shaped MLP (the TD3 critic of Hopper: in
+// 11+3, 256-256, out 1; of Pendulum: in 3+1, 64-64, out 1) on a batch of 256, next to pure Eigen
+// float GEMMs of the same shapes, so that the network's share of the machine's GEMM throughput
+// is visible. Every benchmark reports its useful floating-point rate as `FLOPS` (2·m·n·k per
+// product; element-wise work is not counted). One thread.
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "agents/nn/adam.h"
+#include "agents/nn/gemm.h"
+#include "agents/nn/init.h"
+#include "agents/nn/mlp.h"
+#include "core/rng.h"
+
+namespace {
+
+using mnemo::nn::Mlp;
+using mnemo::nn::MlpOptions;
+using mnemo::nn::ParamGrad;
+
+constexpr Eigen::Index kBatch = 256;
+
+struct Shape {
+  int input;
+  int hidden;
+};
+Shape ShapeFor(int hidden) {
+  return hidden == 256 ? Shape{11 + 3, 256} : Shape{3 + 1, 64};
+}
+
+Mlp MakeCritic(int hidden) {
+  const Shape s = ShapeFor(hidden);
+  MlpOptions o;
+  o.input_dim = s.input;
+  o.hidden = {s.hidden, s.hidden};
+  o.output_dim = 1;
+  Mlp net(o);
+  mnemo::Rng rng(1);
+  mnemo::nn::InitPyTorchDefault(net, rng);
+  return net;
+}
+
+Eigen::MatrixXf Random(Eigen::Index rows, Eigen::Index cols, mnemo::Rng& rng) {
+  Eigen::MatrixXf m(rows, cols);
+  for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = static_cast<float>(rng.Normal());
+  return m;
+}
+
+// FLOPs of the products of one forward + backward: forward W_l h (every layer), dW_l = δ hᵀ
+// (every layer), dh = W_lᵀ δ (every layer but the first, plus the first when `input_grad`).
+double PassFlops(const Mlp& net, bool input_grad) {
+  double flops = 0.0;
+  for (int l = 0; l < net.num_layers(); ++l) {
+    const double mnk = 2.0 * net.layer_in(l) * net.layer_out(l) * kBatch;
+    flops += 2.0 * mnk;                     // forward + dW
+    if (l > 0 || input_grad) flops += mnk;  // dX
+  }
+  return flops;
+}
+
+void SetFlops(benchmark::State& state, double flops) {
+  state.counters["FLOPS"] =
+      benchmark::Counter(flops, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+// Mlp::Forward then Backward with parameter gradients (and, for range(1) = 1, dL/dx too).
+void BM_MlpForwardBackward(benchmark::State& state) {
+  const int hidden = static_cast<int>(state.range(0));
+  const bool input_grad = state.range(1) != 0;
+  Mlp net = MakeCritic(hidden);
+  mnemo::Rng rng(2);
+  const Eigen::MatrixXf x = Random(net.input_dim(), kBatch, rng);
+  const Eigen::MatrixXf dy = Random(1, kBatch, rng);
+  for (auto _ : state) {
+    net.Forward(x);
+    net.Backward(dy, ParamGrad::kOverwrite, input_grad);
+    benchmark::DoNotOptimize(net.grads().data());
+    benchmark::ClobberMemory();
+  }
+  SetFlops(state, PassFlops(net, input_grad));
+}
+BENCHMARK(BM_MlpForwardBackward)
+    ->ArgNames({"hidden", "input_grad"})
+    ->ArgsProduct({{64, 256}, {0, 1}});
+
+// Forward only (acting / target computation).
+void BM_MlpForward(benchmark::State& state) {
+  Mlp net = MakeCritic(static_cast<int>(state.range(0)));
+  mnemo::Rng rng(2);
+  const Eigen::MatrixXf x = Random(net.input_dim(), kBatch, rng);
+  for (auto _ : state) benchmark::DoNotOptimize(net.Forward(x).data());
+  double flops = 0.0;
+  for (int l = 0; l < net.num_layers(); ++l)
+    flops += 2.0 * net.layer_in(l) * net.layer_out(l) * kBatch;
+  SetFlops(state, flops);
+}
+BENCHMARK(BM_MlpForward)->ArgName("hidden")->Arg(64)->Arg(256);
+
+// The same products as BM_MlpForwardBackward (input_grad = 0), as plain Eigen `noalias()`
+// products of preallocated matrices: no bias, no activation, no workspace logic. The gap to
+// BM_MlpForwardBackward is the network's overhead.
+void BM_EigenGemmChain(benchmark::State& state) {
+  const Shape s = ShapeFor(static_cast<int>(state.range(0)));
+  mnemo::Rng rng(3);
+  const std::vector<int> widths = {s.input, s.hidden, s.hidden, 1};
+  std::vector<Eigen::MatrixXf> w, h, dw, d;
+  h.push_back(Random(s.input, kBatch, rng));
+  for (std::size_t l = 0; l + 1 < widths.size(); ++l) {
+    w.push_back(Random(widths[l + 1], widths[l], rng));
+    dw.push_back(Eigen::MatrixXf(widths[l + 1], widths[l]));
+    h.push_back(Eigen::MatrixXf(widths[l + 1], kBatch));
+    d.push_back(Random(widths[l + 1], kBatch, rng));
+  }
+  std::vector<Eigen::MatrixXf> dx = {Eigen::MatrixXf(s.hidden, kBatch),
+                                     Eigen::MatrixXf(s.hidden, kBatch)};
+  double flops = 0.0;
+  for (std::size_t l = 0; l < w.size(); ++l) {
+    const double mnk = 2.0 * w[l].size() * kBatch;
+    flops += l > 0 ? 3.0 * mnk : 2.0 * mnk;
+  }
+  for (auto _ : state) {
+    for (std::size_t l = 0; l < w.size(); ++l) h[l + 1].noalias() = w[l] * h[l];  // forward
+    for (std::size_t l = w.size(); l-- > 0;) {
+      dw[l].noalias() = d[l] * h[l].transpose();                 // dW = δ hᵀ
+      if (l > 0) dx[l - 1].noalias() = w[l].transpose() * d[l];  // dX = Wᵀ δ
+    }
+    benchmark::DoNotOptimize(dw[0].data());
+    benchmark::ClobberMemory();
+  }
+  SetFlops(state, flops);
+}
+BENCHMARK(BM_EigenGemmChain)->ArgName("hidden")->Arg(64)->Arg(256);
+
+// One square-ish float GEMM, hidden × hidden times hidden × 256: the machine's single-core GEMM
+// throughput at the network's dominant shape, through Eigen's public API.
+void BM_EigenGemm(benchmark::State& state) {
+  const Eigen::Index n = state.range(0);
+  mnemo::Rng rng(4);
+  const Eigen::MatrixXf a = Random(n, n, rng);
+  const Eigen::MatrixXf b = Random(n, kBatch, rng);
+  Eigen::MatrixXf c(n, kBatch);
+  for (auto _ : state) {
+    c.noalias() = a * b;
+    benchmark::DoNotOptimize(c.data());
+    benchmark::ClobberMemory();
+  }
+  SetFlops(state, 2.0 * n * n * kBatch);
+}
+BENCHMARK(BM_EigenGemm)->ArgName("hidden")->Arg(64)->Arg(256);
+
+// The same product through mnemo::nn::Gemm (Eigen's kernel with preallocated packing buffers):
+// BM_EigenGemm/hidden:256 additionally pays a malloc + free of the 256 KiB packing buffer per call.
+void BM_NnGemm(benchmark::State& state) {
+  const Eigen::Index n = state.range(0);
+  mnemo::Rng rng(4);
+  const Eigen::MatrixXf a = Random(n, n, rng);
+  const Eigen::MatrixXf b = Random(n, kBatch, rng);
+  Eigen::MatrixXf c(n, kBatch);
+  mnemo::nn::GemmWorkspace ws;
+  for (auto _ : state) {
+    mnemo::nn::Gemm(mnemo::nn::Trans::kNo, mnemo::nn::Trans::kNo, a, b, 0.0f, c, ws);
+    benchmark::DoNotOptimize(c.data());
+    benchmark::ClobberMemory();
+  }
+  SetFlops(state, 2.0 * n * n * kBatch);
+}
+BENCHMARK(BM_NnGemm)->ArgName("hidden")->Arg(64)->Arg(256);
+
+// One Adam step over the critic's parameters (69 889 for 256-256, 4 545 for 64-64).
+void BM_AdamStep(benchmark::State& state) {
+  Mlp net = MakeCritic(static_cast<int>(state.range(0)));
+  mnemo::Rng rng(5);
+  for (Eigen::Index i = 0; i < net.num_params(); ++i)
+    net.grads()(i) = static_cast<float>(rng.Normal());
+  mnemo::nn::Adam adam(net, {.learning_rate = 3e-4});
+  for (auto _ : state) {
+    adam.Step(net);
+    benchmark::DoNotOptimize(net.params().data());
+  }
+  state.counters["params"] = static_cast<double>(net.num_params());
+}
+BENCHMARK(BM_AdamStep)->ArgName("hidden")->Arg(64)->Arg(256);
+
+// The SIMD instruction sets Eigen was compiled for, in the benchmark's header: without -march
+// flags an x86-64 build gets SSE2 only (4 floats per register, no FMA).
+const bool kContext = [] {
+  benchmark::AddCustomContext("eigen_simd", Eigen::SimdInstructionSetsInUse());
+  return true;
+}();
+
+}  // namespace

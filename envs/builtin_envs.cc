@@ -1,0 +1,28 @@
+#include "envs/builtin_envs.h"
+
+namespace mnemo::envs {
+
+void RegisterBuiltinEnvs() {
+  RegisterBipedalWalker();
+  RegisterLunarLander();
+  RegisterCartPole();
+  RegisterMountainCarContinuous();
+  RegisterPendulum();
+  RegisterAnt();
+  RegisterHalfCheetah();
+  RegisterHopper();
+  RegisterHumanoid();
+  RegisterHumanoidStandup();
+  RegisterInvertedDoublePendulum();
+  RegisterInvertedPendulum();
+  RegisterReacher();
+  RegisterSwimmer();
+  RegisterWalker2d();
+}
+
+void RegisterBuiltinHeuristics() {
+  RegisterBipedalWalkerHeuristics();
+  RegisterLunarLanderHeuristics();
+}
+
+}  // namespace mnemo::envs
