@@ -3,9 +3,17 @@
 // float GEMMs of the same shapes, so that the network's share of the machine's GEMM throughput
 // is visible. Every benchmark reports its useful floating-point rate as `FLOPS` (2·m·n·k per
 // product; element-wise work is not counted). One thread.
+//
+// The benchmarks of nn::Gemm and of the networks take the GEMM path (agents/nn/gemm.h) as their
+// last argument (path:0 eigen, 1 avx2, 2 avx512; the label names it), registered so that the
+// paths of one shape run next to each other: one run measures every path, interleaved. Paths this
+// CPU cannot run are reported as skipped. For a finer interleaving add
+// --benchmark_repetitions=5 --benchmark_enable_random_interleaving=true.
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
+#include <cstdint>
+#include <string>
 #include <vector>
 
 #include "agents/nn/adam.h"
@@ -16,6 +24,7 @@
 
 namespace {
 
+using mnemo::nn::GemmPath;
 using mnemo::nn::Mlp;
 using mnemo::nn::MlpOptions;
 using mnemo::nn::ParamGrad;
@@ -60,6 +69,22 @@ double PassFlops(const Mlp& net, bool input_grad) {
   return flops;
 }
 
+constexpr GemmPath kPaths[] = {GemmPath::kEigen, GemmPath::kAvx2, GemmPath::kAvx512};
+const std::vector<std::int64_t> kPathArgs = {0, 1, 2};
+
+// Makes the benchmark's path (argument `index`) the active one and labels the benchmark with it;
+// false (and the benchmark skipped) when this CPU cannot run it.
+bool UsePath(benchmark::State& state, int index) {
+  const GemmPath path = kPaths[state.range(index)];
+  if (!mnemo::nn::GemmPathSupported(path)) {
+    state.SkipWithError((std::string(mnemo::nn::GemmPathName(path)) + " not supported").c_str());
+    return false;
+  }
+  mnemo::nn::SetGemmPath(path);
+  state.SetLabel(std::string(mnemo::nn::GemmPathName(path)));
+  return true;
+}
+
 void SetFlops(benchmark::State& state, double flops) {
   state.counters["FLOPS"] =
       benchmark::Counter(flops, benchmark::Counter::kIsIterationInvariantRate);
@@ -69,6 +94,7 @@ void SetFlops(benchmark::State& state, double flops) {
 void BM_MlpForwardBackward(benchmark::State& state) {
   const int hidden = static_cast<int>(state.range(0));
   const bool input_grad = state.range(1) != 0;
+  if (!UsePath(state, 2)) return;
   Mlp net = MakeCritic(hidden);
   mnemo::Rng rng(2);
   const Eigen::MatrixXf x = Random(net.input_dim(), kBatch, rng);
@@ -82,11 +108,12 @@ void BM_MlpForwardBackward(benchmark::State& state) {
   SetFlops(state, PassFlops(net, input_grad));
 }
 BENCHMARK(BM_MlpForwardBackward)
-    ->ArgNames({"hidden", "input_grad"})
-    ->ArgsProduct({{64, 256}, {0, 1}});
+    ->ArgNames({"hidden", "input_grad", "path"})
+    ->ArgsProduct({{64, 256}, {0, 1}, kPathArgs});
 
 // Forward only (acting / target computation).
 void BM_MlpForward(benchmark::State& state) {
+  if (!UsePath(state, 1)) return;
   Mlp net = MakeCritic(static_cast<int>(state.range(0)));
   mnemo::Rng rng(2);
   const Eigen::MatrixXf x = Random(net.input_dim(), kBatch, rng);
@@ -96,7 +123,7 @@ void BM_MlpForward(benchmark::State& state) {
     flops += 2.0 * net.layer_in(l) * net.layer_out(l) * kBatch;
   SetFlops(state, flops);
 }
-BENCHMARK(BM_MlpForward)->ArgName("hidden")->Arg(64)->Arg(256);
+BENCHMARK(BM_MlpForward)->ArgNames({"hidden", "path"})->ArgsProduct({{64, 256}, kPathArgs});
 
 // The same products as BM_MlpForwardBackward (input_grad = 0), as plain Eigen `noalias()`
 // products of preallocated matrices: no bias, no activation, no workspace logic. The gap to
@@ -150,23 +177,57 @@ void BM_EigenGemm(benchmark::State& state) {
 }
 BENCHMARK(BM_EigenGemm)->ArgName("hidden")->Arg(64)->Arg(256);
 
-// The same product through mnemo::nn::Gemm (Eigen's kernel with preallocated packing buffers):
+// One product through mnemo::nn::Gemm (preallocated packing buffers) on each path:
 // BM_EigenGemm/hidden:256 additionally pays a malloc + free of the 256 KiB packing buffer per call.
+// Arguments m, n, k, the transposes (0 = op(A) = A, 1 = Aᵀ; likewise B), the path. The shapes are
+// the products of the 256-256 and 64-64 critics on a batch of 256 (layers.cc): forward W X,
+// dW = δ Xᵀ, dX = Wᵀ δ, their input layer (14 or 4 wide) and output layer (1 wide: GEMV shapes,
+// and k = 1 for its dX).
 void BM_NnGemm(benchmark::State& state) {
-  const Eigen::Index n = state.range(0);
+  const Eigen::Index m = state.range(0), n = state.range(1), k = state.range(2);
+  const bool ta = state.range(3) != 0, tb = state.range(4) != 0;
+  const GemmPath path = kPaths[state.range(5)];
+  if (!UsePath(state, 5)) return;
   mnemo::Rng rng(4);
-  const Eigen::MatrixXf a = Random(n, n, rng);
-  const Eigen::MatrixXf b = Random(n, kBatch, rng);
-  Eigen::MatrixXf c(n, kBatch);
+  const Eigen::MatrixXf a = ta ? Random(k, m, rng) : Random(m, k, rng);
+  const Eigen::MatrixXf b = tb ? Random(n, k, rng) : Random(k, n, rng);
+  Eigen::MatrixXf c(m, n);
   mnemo::nn::GemmWorkspace ws;
+  using mnemo::nn::Trans;
   for (auto _ : state) {
-    mnemo::nn::Gemm(mnemo::nn::Trans::kNo, mnemo::nn::Trans::kNo, a, b, 0.0f, c, ws);
+    mnemo::nn::Gemm(path, ta ? Trans::kYes : Trans::kNo, tb ? Trans::kYes : Trans::kNo, a, b, 0.0f,
+                    c, ws);
     benchmark::DoNotOptimize(c.data());
     benchmark::ClobberMemory();
   }
-  SetFlops(state, 2.0 * n * n * kBatch);
+  SetFlops(state, 2.0 * m * n * k);
 }
-BENCHMARK(BM_NnGemm)->ArgName("hidden")->Arg(64)->Arg(256);
+void NnGemmShapes(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"m", "n", "k", "ta", "tb", "path"});
+  const std::vector<std::vector<std::int64_t>> shapes = {
+      {256, 256, 256, 0, 0},     // forward, hidden layer
+      {256, 256, 256, 0, 1},     // dW = δ Xᵀ
+      {256, 256, 256, 1, 0},     // dX = Wᵀ δ
+      {256, 256, 14, 0, 0},      // forward, input layer
+      {256, 14, 256, 0, 1},      // dW, input layer
+      {14, 256, 256, 1, 0},      // dX, input layer (actor update through the critic)
+      {256, 256, 1, 1, 0},       // dX, output layer (k = 1)
+      {1, 256, 256, 0, 0},       // forward, output layer (GEMV)
+      {1, 256, 256, 0, 1},       // dW, output layer (GEMV)
+      {256, 1, 256, 0, 0},       // db = δ 1 (GEMV)
+      {64, 256, 64, 0, 0},       // 64-64: forward
+      {64, 64, 256, 0, 1},       // 64-64: dW
+      {64, 256, 64, 1, 0},       // 64-64: dX
+      {1024, 1024, 1024, 0, 0},  // the machine's large-square throughput
+  };
+  for (const auto& shape : shapes)
+    for (std::int64_t path : kPathArgs) {
+      std::vector<std::int64_t> args = shape;
+      args.push_back(path);
+      b->Args(args);
+    }
+}
+BENCHMARK(BM_NnGemm)->Apply(NnGemmShapes);
 
 // One Adam step over the critic's parameters (69 889 for 256-256, 4 545 for 64-64).
 void BM_AdamStep(benchmark::State& state) {
@@ -187,6 +248,10 @@ BENCHMARK(BM_AdamStep)->ArgName("hidden")->Arg(64)->Arg(256);
 // flags an x86-64 build gets SSE2 only (4 floats per register, no FMA).
 const bool kContext = [] {
   benchmark::AddCustomContext("eigen_simd", Eigen::SimdInstructionSetsInUse());
+  std::string paths;
+  for (GemmPath p : mnemo::nn::SupportedGemmPaths())
+    paths += (paths.empty() ? "" : ",") + std::string(mnemo::nn::GemmPathName(p));
+  benchmark::AddCustomContext("gemm_paths_supported", paths);
   return true;
 }();
 

@@ -57,6 +57,9 @@ std::unique_ptr<Env> Build(const std::string& id, const Options& options, bool l
   OptionReader reader(options, id);
   int max_steps = spec.max_episode_steps;
   reader.Read("max_episode_steps", &max_steps);
+  if (max_steps < 0)
+    ThrowInvalid(id + " option max_episode_steps",
+                 "must be >= 0, 0 removing the time limit (got " + std::to_string(max_steps) + ")");
   std::unique_ptr<Env> env = spec.factory(reader);
   reader.Finish();
   if (limit && max_steps > 0) env = std::make_unique<TimeLimit>(std::move(env), max_steps);

@@ -17,9 +17,9 @@ double GaussianKLCoordinate(double mean_a, double std_a, double mean_b, double s
     scale_term = 0.5 * u * u - boost::math::log1pmx(u);
   } else {
     const double r = std_a / std_b;  // r = σ_a/σ_b, far from 1: the direct form is accurate
-    // log r, also where r itself underflows or overflows (σ_a = 1e-300, σ_b = 1e300)
-    const double log_r =
-        r > 0.0 && std::isfinite(r) ? std::log(r) : std::log(std_a) - std::log(std_b);
+    // log r, also where r itself underflows, is subnormal (too few digits for an accurate log) or
+    // overflows (σ_a = 1e-300, σ_b = 1e300)
+    const double log_r = std::isnormal(r) ? std::log(r) : std::log(std_a) - std::log(std_b);
     scale_term = 0.5 * (r * r - 1.0) - log_r;
   }
   return scale_term + 0.5 * z * z;

@@ -85,18 +85,22 @@ std::pair<double, double> ForwardCoordinate(const Coordinate& c) {
   // both sums of positive terms. So s* = s_a + (s_h − s_a) F = s_h + (s_a − s_h)(1 − F); the form
   // with the smaller weight is used, which keeps s* accurate relative to its distance from the
   // nearer of s_a (large ρ) and s_h (small ρ), not only relative to s*.
-  const double alpha = c.s_h / c.s_a;  // α = s_h/s_a
-  const double beta = 1.0 / (q * q);   // β = ρ/s_a²
-  const double sqrt_d = std::hypot(alpha, std::sqrt(beta) * std::sqrt(2.0 + beta));      // √D
-  const double f_weight = (1.0 + (alpha + 1.0) / (sqrt_d + 1.0 + beta)) / (2.0 + beta);  // F
+  // α, β and the weights are formed in long double: α = s_h/s_a and β = ρ/s_a² leave the double
+  // range for inputs within it (s_h = 1e40, s_a = 1e-288: α = 1e328), where doubles give inf/inf.
+  using Wide = long double;
+  const Wide alpha = Wide(c.s_h) / c.s_a;                                           // α = s_h/s_a
+  const Wide beta = Wide(c.rho) / (Wide(c.s_a) * c.s_a);                            // β = ρ/s_a²
+  const Wide sqrt_d = std::hypot(alpha, std::sqrt(beta) * std::sqrt(2.0L + beta));  // √D
+  const Wide f_weight = (1.0L + (alpha + 1.0L) / (sqrt_d + 1.0L + beta)) / (2.0L + beta);  // F
   double s;
-  if (f_weight <= 0.5) {
-    s = c.s_a + (c.s_h - c.s_a) * f_weight;  // s* = s_a + (s_h − s_a) F
+  if (f_weight <= 0.5L) {
+    s = static_cast<double>(c.s_a + (Wide(c.s_h) - c.s_a) * f_weight);  // s* = s_a + (s_h − s_a) F
   } else {
-    const double g_weight = beta *
-                            ((1.0 + beta) * (2.0 + beta) / (sqrt_d + alpha) + alpha + 2.0 + beta) /
-                            ((sqrt_d + 1.0 + beta) * (2.0 + beta));  // 1 − F
-    s = c.s_h + (c.s_a - c.s_h) * g_weight;  // s* = s_h + (s_a − s_h)(1 − F)
+    const Wide g_weight = beta *
+                          ((1.0L + beta) * (2.0L + beta) / (sqrt_d + alpha) + alpha + 2.0L + beta) /
+                          ((sqrt_d + 1.0L + beta) * (2.0L + beta));  // 1 − F
+    s = static_cast<double>(c.s_h +
+                            (Wide(c.s_a) - c.s_h) * g_weight);  // s* = s_h + (s_a − s_h)(1 − F)
   }
   return {m, s};
 }

@@ -38,14 +38,18 @@
 //   of g' can be missed; the result is then the best of the others. Evidence: the dense-grid check
 //   (ReverseProxIsGlobalMinimiser, gaussian_prox_test.cc) and the multi-started NLopt / Ceres
 //   cross-check (gaussian_prox_crosscheck_test.cc) agree on every tested instance.
-//   Numbers: g' is evaluated without intermediate overflow (.cc), candidates are compared on g/L²
-//   with L a power of two near max(s_h, s_a, |δ|, √ρ), so finite inputs from 1e-300 to 1e300
-//   are handled (e.g. ρ = 1e300, or s_h = 1e160). Where the numbers still leave the range of
+//   Numbers: g' and the comparison key g are evaluated in long double (.cc), whose exponent range
+//   on x86-64 holds every term, so finite inputs from 1e-300 to 1e300 are handled (e.g.
+//   ρ = 1e300, or s_h = 1e160); the bracket ends and the grid are formed without overflow. Where
+//   the numbers still leave the range of
 //   doubles (m_h − m_a overflows, g' is NaN, the range [s_lo, s_hi] is not representable), the
 //   result says so: converged = false, `message` names the coordinate and the reason, and the
 //   minimiser and the terms are NaN. That is a numerical outcome, not an error. The forward
-//   closed form fails the same way only when its own numbers overflow (σ_hist/σ_anchor beyond
-//   the double range, e.g. σ_hist = 1.8e308 with σ_anchor = 1e-160).
+//   closed form forms its ratios σ_hist/σ_anchor and ρ/σ_anchor² in long double and cannot fail
+//   on x86-64; where long double is double it fails the same way once those ratios overflow.
+//   Checked over random instances with every parameter of magnitude 1e-300..1e300
+//   (ProxIsNoWorseThanHistOrAnchorAcrossMagnitudes): no failure in either direction. Inputs
+//   beyond that (subnormal σ, |m_h − m_a| > 1.8e308) can end in converged = false.
 //   The reverse objective is NOT jointly convex: ρδ²/(2s² + ρ) is a decreasing step of height δ²,
 //   and for |δ| large against s_a and √ρ the profile has two local minima, a narrow one at
 //   s ≈ s_a and a wide one at s ~ max(s_h, (ρδ²/2)^{1/4}); either can be the global one, e.g.

@@ -237,6 +237,16 @@ SinkhornResult SinkhornLog(const Eigen::VectorXd& a,
       for (Eigen::Index i = 0; i < n; ++i)
         if (f_active[i] && g_active[j])
           plan(i, j) = std::exp((f(i) + g(j) - cost(i, j)) / eps);  // P_ij = e^{(f_i+g_j−C_ij)/ε}
+    if (!plan.allFinite()) {
+      // The potentials are finite but f_i + g_j − C_ij exceeds ≈ 709.78 ε somewhere (a cost far
+      // below the others at a tiny ε): keep the last complete sweep, as the plain domain does.
+      Summarise(a, b, cost, eps, result);
+      result.message = fmt::format(
+          "log-domain overflow at iteration {}: exp((f + g - C)/epsilon) is not finite (epsilon "
+          "{} too small for the cost scale)",
+          it, FormatNumber(eps));
+      return result;
+    }
     result.plan = plan;
     result.iterations = it;
     for (Eigen::Index i = 0; i < n; ++i) result.f(i) = f_active[i] ? f(i) : 0.0;

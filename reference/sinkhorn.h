@@ -18,6 +18,10 @@
 // P are 0). In the plain domain an underflow of K v or Kᵀ u to 0 where the marginal is positive
 // stops the iteration with converged = false and a message naming it: use the log domain.
 //
+// In the log domain the potentials stay finite, but the plan e^{(f_i+g_j−C_ij)/ε} can still
+// overflow when ε is far below the rounding of f + g − C (|C| ≈ 1e12 at ε = 1e-8): that too stops
+// the iteration with converged = false and a message naming it.
+//
 // When the iteration stops early (underflow/overflow), the result holds the last complete sweep
 // (plan 0 and potentials 0 if the first sweep fails), `iterations` counts completed sweeps, and all
 // outputs stay finite. K is formed with std::exp entry by entry: Eigen 3.4's vectorised exp clamps

@@ -47,3 +47,11 @@ add_subdirectory(link)
 # The CLI tests run the real `mnemo` binary: build it first.
 mnemo_layer_tests(cli LINKS mnemo_oracle DEPENDS mnemo)
 mnemo_layer_tests(agents LINKS mnemo::agents Ceres::ceres)
+# agents/nn/gemm.h picks a GEMM kernel at run time: run the agents tests once more per path, forced by
+# MNEMO_GEMM (the default entries above run the widest path the CPU has). A path the CPU lacks makes
+# Gemm throw "MNEMO_GEMM: this CPU ... cannot run ..."; ctest reports those entries as skipped.
+foreach(_gemm_path eigen avx2 avx512)
+  gtest_discover_tests(tests_agents TEST_SUFFIX "/gemm:${_gemm_path}" DISCOVERY_TIMEOUT 120
+    PROPERTIES LABELS agents TIMEOUT 300 ENVIRONMENT "MNEMO_GEMM=${_gemm_path}"
+    SKIP_REGULAR_EXPRESSION "MNEMO_GEMM: this CPU")
+endforeach()

@@ -16,7 +16,7 @@ namespace mnemo::oracle {
 
 // The version of the request/response contract (docs/oracle.md, "Versioning"): the major number
 // changes when an existing name, default or meaning changes; the minor when something is added.
-inline constexpr std::string_view kProtocolVersion = "1.0";
+inline constexpr std::string_view kProtocolVersion = "1.1";
 
 // The project's version (CMake's PROJECT_VERSION).
 std::string_view MnemoVersion();

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "core/errors.h"
+#include "core/float32.h"
 #include "envs/builtin_envs.h"
 #include "envs/registry.h"
 
@@ -27,10 +28,6 @@ double Sign(double x) {
 
 double Clip01(double x) {
   return std::clamp(x, 0.0, 1.0);
-}
-
-double AsFloat32(double x) {
-  return static_cast<double>(static_cast<float>(x));
 }
 
 // The lidar: the closest hit on a terrain fixture (category bit 1); others are ignored.
@@ -329,7 +326,7 @@ Eigen::VectorXd BipedalWalker::Simulate(const Eigen::VectorXd& action) {
     obs(o + 4) = ground_contact_[side] ? 1.0 : 0.0;
   }
   for (int k = 0; k < 10; ++k) obs(14 + k) = lidar_[k];
-  return obs.unaryExpr(&AsFloat32);  // np.array(state, dtype=np.float32)
+  return RoundToFloat32(obs);  // np.array(state, dtype=np.float32)
 }
 
 StepResult BipedalWalker::Step(const Eigen::VectorXd& action) {

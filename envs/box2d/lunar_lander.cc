@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "core/errors.h"
+#include "core/float32.h"
 #include "envs/builtin_envs.h"
 #include "envs/registry.h"
 
@@ -313,7 +314,7 @@ StepResult LunarLander::Simulate(const Eigen::VectorXd& action) {
 
   StepResult result;
   result.observation.resize(8);
-  for (int k = 0; k < 8; ++k) result.observation(k) = static_cast<float>(s[k]);
+  for (int k = 0; k < 8; ++k) result.observation(k) = RoundToFloat32(s[k]);  // float32 state
   result.reward = terminated ? reward_terminal : reward_shaping + reward_main + reward_side;
   result.terminated = terminated;
   result.info = {{"reward_shaping", reward_shaping},

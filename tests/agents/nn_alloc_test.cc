@@ -1,10 +1,8 @@
 // agents/nn does not touch the heap inside an update step: after a first step with the largest
 // batch, forward, backward, clipping, Adam and Polyak run with zero calls to malloc.
 //
-// The count comes from replacing malloc/calloc/realloc/free (and the aligned variants) in this
-// test executable by forwarders to glibc's own __libc_* functions that count while a flag is
-// set: Eigen allocates with malloc, not operator new, so counting operator new would miss it;
-// operator new calls malloc, so it is counted too. Not under AddressSanitizer, which owns malloc.
+// The counting hooks are in allocation_counting.h; this file defines them for tests_agents.
+#define MNEMO_DEFINE_ALLOCATION_HOOKS
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -15,69 +13,7 @@
 #include "agents/nn/init.h"
 #include "agents/nn/mlp.h"
 #include "agents/nn/param_ops.h"
-
-#if defined(__SANITIZE_ADDRESS__)
-#define MNEMO_ALLOC_COUNTING 0
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define MNEMO_ALLOC_COUNTING 0
-#endif
-#endif
-#if !defined(MNEMO_ALLOC_COUNTING) && defined(__GLIBC__)
-#define MNEMO_ALLOC_COUNTING 1
-#endif
-#if !defined(MNEMO_ALLOC_COUNTING)
-#define MNEMO_ALLOC_COUNTING 0
-#endif
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-void Count() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-}
-}  // namespace
-
-#if MNEMO_ALLOC_COUNTING
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-void __libc_free(void*);
-
-void* malloc(std::size_t n) {
-  Count();
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t n, std::size_t size) {
-  Count();
-  return __libc_calloc(n, size);
-}
-void* realloc(void* p, std::size_t n) {
-  Count();
-  return __libc_realloc(p, n);
-}
-void free(void* p) {
-  __libc_free(p);
-}
-void* aligned_alloc(std::size_t alignment, std::size_t n) {
-  Count();
-  return __libc_memalign(alignment, n);
-}
-void* memalign(std::size_t alignment, std::size_t n) {
-  Count();
-  return __libc_memalign(alignment, n);
-}
-int posix_memalign(void** out, std::size_t alignment, std::size_t n) {
-  Count();
-  void* p = __libc_memalign(alignment, n);
-  if (p == nullptr) return 12;  // ENOMEM
-  *out = p;
-  return 0;
-}
-}
-#endif
+#include "tests/agents/allocation_counting.h"
 
 namespace mnemo::nn {
 namespace {
@@ -161,25 +97,20 @@ class UpdateRig {
 };
 
 long AllocationsDuring(UpdateRig& rig, int steps) {
-  g_allocations = 0;
-  g_counting = true;
-  for (int s = 0; s < steps; ++s) rig.Step();
-  g_counting = false;
-  return g_allocations.load();
+  return mnemo::testing::CountAllocations([&] {
+    for (int s = 0; s < steps; ++s) rig.Step();
+  });
 }
 
 TEST(NnAllocation, CountingSeesAnEigenAllocation) {
   // The counter itself works: an Eigen matrix of 1000 floats is one malloc.
   if (!MNEMO_ALLOC_COUNTING) GTEST_SKIP() << "malloc cannot be counted under this build";
-  g_allocations = 0;
-  g_counting = true;
-  {
+  const long n = mnemo::testing::CountAllocations([] {
     Eigen::MatrixXf m(10, 100);
     m.setZero();
     EXPECT_EQ(m(3, 3), 0.0f);
-  }
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 1);
+  });
+  EXPECT_EQ(n, 1);
 }
 
 TEST(NnAllocation, UpdateStepDoesNotAllocateAfterTheFirst) {

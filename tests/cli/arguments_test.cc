@@ -16,10 +16,6 @@ using mnemo::clitest::RunOptions;
 using mnemo::clitest::RunResult;
 using mnemo::clitest::TempDir;
 
-#define REQUIRE_BINARY()                                       \
-  if (!std::filesystem::exists(mnemo::clitest::MnemoBinary())) \
-  GTEST_SKIP() << "build the mnemo target first"
-
 bool Contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
@@ -33,7 +29,7 @@ void ExpectUsageError(const std::vector<std::string>& args, const std::vector<st
 }
 
 TEST(CliArguments, RolloutHasItsOwnStepBound) {
-  REQUIRE_BINARY();
+  MNEMO_REQUIRE_MNEMO_BINARY();
   // With the time limit removed HalfCheetah never terminates: --max-steps cuts the episode.
   const RunResult run =
       RunMnemo({"env", "rollout", "HalfCheetah-v4", "--policy", "zero", "--episodes", "2", "-o",
@@ -57,7 +53,7 @@ TEST(CliArguments, RolloutHasItsOwnStepBound) {
 }
 
 TEST(CliArguments, NegativeAndZeroLimitsAreRefused) {
-  REQUIRE_BINARY();
+  MNEMO_REQUIRE_MNEMO_BINARY();
   ExpectUsageError({"env", "rollout", "HalfCheetah-v4", "-o", "max_episode_steps=-1"},
                    {"max_episode_steps", "-1"});
   ExpectUsageError({"env", "rollout", "Hopper-v4", "--max-steps", "0"}, {"--max-steps", "0"});
@@ -66,7 +62,7 @@ TEST(CliArguments, NegativeAndZeroLimitsAreRefused) {
 }
 
 TEST(CliArguments, OutOfRangeSeedsAreRefused) {
-  REQUIRE_BINARY();
+  MNEMO_REQUIRE_MNEMO_BINARY();
   for (const std::string seed :
        {"-1", "99999999999999999999999", "18446744073709551616", "1.5", "0x10", "+3", " 1", ""}) {
     ExpectUsageError({"audit", "--claim", "B5", "--seed", seed}, {"--seed", "'" + seed + "'"});
@@ -87,7 +83,7 @@ TEST(CliArguments, OutOfRangeSeedsAreRefused) {
 }
 
 TEST(CliArguments, NonFiniteOptionValuesAreRefused) {
-  REQUIRE_BINARY();
+  MNEMO_REQUIRE_MNEMO_BINARY();
   for (const std::string value : {"inf", "-inf", "nan", "1e400", "-1e400", "Infinity"})
     ExpectUsageError({"env", "rollout", "Hopper-v4", "-o", "ctrl_cost_weight=" + value},
                      {"ctrl_cost_weight"});
@@ -100,7 +96,7 @@ TEST(CliArguments, NonFiniteOptionValuesAreRefused) {
 }
 
 TEST(CliArguments, UnknownSubcommandIsNamedWithTheValidOnes) {
-  REQUIRE_BINARY();
+  MNEMO_REQUIRE_MNEMO_BINARY();
   ExpectUsageError({"orcale"}, {"'orcale'", "audit, env, oracle", "did you mean 'oracle'"});
   ExpectUsageError({"env", "lst"}, {"'lst'", "describe, list, rollout", "did you mean 'list'"});
   ExpectUsageError({}, {"a subcommand is required", "audit, env, oracle"});
@@ -109,7 +105,7 @@ TEST(CliArguments, UnknownSubcommandIsNamedWithTheValidOnes) {
 }
 
 TEST(CliArguments, EachOptionFlagTakesOneValue) {
-  REQUIRE_BINARY();
+  MNEMO_REQUIRE_MNEMO_BINARY();
   // -o before the id does not swallow it.
   const RunResult rollout = RunMnemo({"env", "rollout", "-o", "terminate_when_unhealthy=false",
                                       "Hopper-v4", "--episodes", "1", "--max-steps", "20"});
@@ -125,7 +121,7 @@ TEST(CliArguments, EachOptionFlagTakesOneValue) {
 }
 
 TEST(CliArguments, ClaimIdsAcceptBothSpellingsAndListSaysWhatTheyAre) {
-  REQUIRE_BINARY();
+  MNEMO_REQUIRE_MNEMO_BINARY();
   ExpectUsageError({"audit", "--list", "--claim", "nope"}, {"--claim", "'nope'", "B.1", "B5"});
   ExpectUsageError({"audit", "--claim", "nope"}, {"--claim", "'nope'"});
   ExpectUsageError({"audit", "--list", "--json", "x.json"}, {"--list", "--json"});
@@ -153,7 +149,7 @@ TEST(CliArguments, ClaimIdsAcceptBothSpellingsAndListSaysWhatTheyAre) {
 
 // Item 7: the MuJoCo assets directory.
 TEST(CliAssets, MissingAssetsAreReportedCleanlyByEveryCommand) {
-  REQUIRE_BINARY();
+  MNEMO_REQUIRE_MNEMO_BINARY();
   TempDir empty("no-assets");
   const RunOptions options = RunOptions().Env("MNEMO_ASSETS_DIR", empty.path());
   const RunResult list = RunMnemo({"env", "list"}, options);
@@ -177,7 +173,7 @@ TEST(CliAssets, MissingAssetsAreReportedCleanlyByEveryCommand) {
 }
 
 TEST(CliAssets, AssetsDirectoryFromTheEnvironment) {
-  REQUIRE_BINARY();
+  MNEMO_REQUIRE_MNEMO_BINARY();
   TempDir copy("assets");
   std::filesystem::copy(std::string(MNEMO_SOURCE_DIR) + "/envs/mujoco/assets", copy.path());
   const RunResult run = RunMnemo({"env", "describe", "Hopper-v4", "--json"},
@@ -187,9 +183,9 @@ TEST(CliAssets, AssetsDirectoryFromTheEnvironment) {
 }
 
 TEST(CliAssets, InstalledBinaryFindsItsInstalledAssets) {
-  REQUIRE_BINARY();
+  MNEMO_REQUIRE_MNEMO_BINARY();
   const char* cmake = "/usr/bin/cmake";
-  if (!std::filesystem::exists(cmake)) GTEST_SKIP() << "no cmake to install with";
+  if (!std::filesystem::exists(cmake)) MNEMO_SKIP_OR_FAIL("no cmake to install with");
   TempDir prefix("prefix");
   const RunResult install = RunBinary(
       cmake,

@@ -172,8 +172,7 @@ std::vector<Case> GenerateCases(const TempDir& box, bool have_devices) {
 }
 
 TEST(CliFuzz, EveryBadArgumentIsAnsweredCleanly) {
-  if (!std::filesystem::exists(mnemo::clitest::MnemoBinary()))
-    GTEST_SKIP() << "build the mnemo target first";
+  MNEMO_REQUIRE_MNEMO_BINARY();
   TempDir box("fuzz");
   WriteFile(box / "input.jsonl", "{\"id\":1,\"op\":\"ops\"}\n");
   std::filesystem::create_directory(box / "dir");

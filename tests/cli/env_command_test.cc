@@ -1,41 +1,37 @@
 // `mnemo env list | describe | rollout` (cli/env/command.h), run as a process.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
+#include <vector>
+
+#include "tests/cli/run_binary.h"
+#include "tests/support/testing.h"
 
 namespace {
 
-std::string MnemoBinary() {
-  return std::string(MNEMO_BINARY_DIR) + "/cli/mnemo";
-}
+using mnemo::clitest::MnemoBinary;
 
 struct ProcessResult {
   int exit_code;
-  std::string output;  // stdout and stderr
+  std::string output;  // stdout, then stderr
 };
 
+// `mnemo ARGS` (split at spaces; no argument here contains one), through the shared runner.
 ProcessResult Mnemo(const std::string& args) {
-  const std::string command = "'" + MnemoBinary() + "' " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return {-1, ""};
-  std::string output;
-  char buffer[4096];
-  for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;)
-    output.append(buffer, n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+  std::vector<std::string> argv;
+  std::istringstream words(args);
+  for (std::string word; words >> word;) argv.push_back(word);
+  const mnemo::clitest::RunResult run = mnemo::clitest::RunMnemo(argv);
+  return {run.Exited() ? run.exit_code : -1, run.out + run.err};
 }
 
-#define REQUIRE_BINARY() \
-  if (!std::filesystem::exists(MnemoBinary())) GTEST_SKIP() << "build the mnemo target first"
-
 TEST(EnvCommand, ListNamesEveryTaskWithItsDimensions) {
-  REQUIRE_BINARY();
+  MNEMO_REQUIRE_MNEMO_BINARY();
   const ProcessResult run = Mnemo("env list --json");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const nlohmann::json list = nlohmann::json::parse(run.output);
@@ -57,7 +53,7 @@ TEST(EnvCommand, ListNamesEveryTaskWithItsDimensions) {
 }
 
 TEST(EnvCommand, DescribeGivesSpacesTimingAndTheCompiledModel) {
-  REQUIRE_BINARY();
+  MNEMO_REQUIRE_MNEMO_BINARY();
   const ProcessResult run = Mnemo("env describe Ant-v4 --json");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const nlohmann::json d = nlohmann::json::parse(run.output);
@@ -79,10 +75,10 @@ TEST(EnvCommand, DescribeGivesSpacesTimingAndTheCompiledModel) {
 }
 
 TEST(EnvCommand, RolloutPrintsEpisodesAndWritesEveryStepToCsv) {
-  REQUIRE_BINARY();
+  MNEMO_REQUIRE_MNEMO_BINARY();
   const std::string csv = ::testing::TempDir() + "mnemo_env_rollout.csv";
   const ProcessResult run =
-      Mnemo("env rollout Reacher-v4 --policy zero --episodes 2 --seed 3 --csv '" + csv + "'");
+      Mnemo("env rollout Reacher-v4 --policy zero --episodes 2 --seed 3 --csv " + csv);
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("mean return"), std::string::npos) << run.output;
   EXPECT_NE(run.output.find("truncated"), std::string::npos) << run.output;  // 50-step limit
@@ -96,7 +92,7 @@ TEST(EnvCommand, RolloutPrintsEpisodesAndWritesEveryStepToCsv) {
 }
 
 TEST(EnvCommand, HeuristicPolicyLandsTheLunarLander) {
-  REQUIRE_BINARY();
+  MNEMO_REQUIRE_MNEMO_BINARY();
   const ProcessResult run =
       Mnemo("env rollout LunarLander-v2 --policy heuristic --episodes 3 --seed 0");
   ASSERT_EQ(run.exit_code, 0) << run.output;
@@ -106,7 +102,7 @@ TEST(EnvCommand, HeuristicPolicyLandsTheLunarLander) {
 }
 
 TEST(EnvCommand, BadArgumentsExitWithTwoAndSayWhy) {
-  REQUIRE_BINARY();
+  MNEMO_REQUIRE_MNEMO_BINARY();
   const ProcessResult unknown_id = Mnemo("env describe Hopper-v9");
   EXPECT_EQ(unknown_id.exit_code, 2);
   EXPECT_NE(unknown_id.output.find("Hopper-v4"), std::string::npos) << unknown_id.output;

@@ -24,6 +24,7 @@
 #include "reference/categorical_fusion.h"
 #include "core/errors.h"
 #include "core/rng.h"
+#include "tests/support/testing.h"
 #include "reference/gaussian_barycenter.h"
 #include "reference/gaussian_kl.h"
 #include "reference/gaussian_prox.h"
@@ -691,7 +692,8 @@ std::string MnemoBinary() {
 }
 
 TEST(OracleBinary, AnswersEveryExampleRequestInOrder) {
-  if (!std::filesystem::exists(MnemoBinary())) GTEST_SKIP() << "build the mnemo target first";
+  if (!std::filesystem::exists(MnemoBinary()))
+    MNEMO_SKIP_OR_FAIL("the mnemo binary is missing: build the mnemo target first");
   const std::string examples = std::string(MNEMO_SOURCE_DIR) + "/examples/oracle_requests.jsonl";
   std::ifstream requests_file(examples);
   ASSERT_TRUE(requests_file.is_open()) << examples;
@@ -736,7 +738,8 @@ TEST(OracleBinary, AnswersEveryExampleRequestInOrder) {
 }
 
 TEST(OracleBinary, ExitsNonZeroWhenInputCannotBeOpened) {
-  if (!std::filesystem::exists(MnemoBinary())) GTEST_SKIP() << "build the mnemo target first";
+  if (!std::filesystem::exists(MnemoBinary()))
+    MNEMO_SKIP_OR_FAIL("the mnemo binary is missing: build the mnemo target first");
   const std::string command =
       fmt::format("'{}' oracle --input /nonexistent/requests.jsonl 2>/dev/null", MnemoBinary());
   const int status = std::system(command.c_str());

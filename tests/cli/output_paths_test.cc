@@ -27,10 +27,6 @@ using mnemo::clitest::Snapshot;
 using mnemo::clitest::TempDir;
 using mnemo::clitest::WriteFile;
 
-#define REQUIRE_BINARY()                                       \
-  if (!std::filesystem::exists(mnemo::clitest::MnemoBinary())) \
-  GTEST_SKIP() << "build the mnemo target first"
-
 bool Contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
@@ -53,7 +49,7 @@ std::vector<std::string> Names(const std::string& dir) {
 const char* kOpsRequest = "{\"id\":1,\"op\":\"ops\"}\n";
 
 TEST(CliOutput, AuditWritesThroughASymlinkAndKeepsTheLink) {
-  REQUIRE_BINARY();
+  MNEMO_REQUIRE_MNEMO_BINARY();
   TempDir dir("symlink");
   WriteFile(dir / "real.json", "old\n");
   std::filesystem::create_symlink("real.json", dir / "link.json");
@@ -72,7 +68,7 @@ TEST(CliOutput, AuditWritesThroughASymlinkAndKeepsTheLink) {
 }
 
 TEST(CliOutput, ReplacedFileKeepsItsPermissions) {
-  REQUIRE_BINARY();
+  MNEMO_REQUIRE_MNEMO_BINARY();
   TempDir dir("mode");
   WriteFile(dir / "answers.jsonl", "old\n");
   chmod((dir / "answers.jsonl").c_str(), 0640);
@@ -88,9 +84,9 @@ TEST(CliOutput, ReplacedFileKeepsItsPermissions) {
 }
 
 TEST(CliOutput, CharacterDeviceIsWrittenDirectlyNotReplaced) {
-  REQUIRE_BINARY();
+  MNEMO_REQUIRE_MNEMO_BINARY();
   TempDir dir("device");
-  if (!MakeCharDevice(dir / "null", 1, 3)) GTEST_SKIP() << "mknod needs CAP_MKNOD";
+  if (!MakeCharDevice(dir / "null", 1, 3)) MNEMO_SKIP_OR_FAIL("mknod needs CAP_MKNOD");
   for (const std::vector<std::string>& args :
        {std::vector<std::string>{"audit", "--claim", "B5", "--json", dir / "null"},
         std::vector<std::string>{"audit", "--claim", "B5", "--markdown", dir / "null"},
@@ -108,7 +104,7 @@ TEST(CliOutput, CharacterDeviceIsWrittenDirectlyNotReplaced) {
 }
 
 TEST(CliOutput, FifoIsWrittenDirectly) {
-  REQUIRE_BINARY();
+  MNEMO_REQUIRE_MNEMO_BINARY();
   TempDir dir("fifo");
   ASSERT_EQ(mkfifo((dir / "pipe").c_str(), 0600), 0);
   std::string received;
@@ -122,7 +118,7 @@ TEST(CliOutput, FifoIsWrittenDirectly) {
 }
 
 TEST(CliOutput, UnusablePathsAreRefusedBeforeTheWorkStarts) {
-  REQUIRE_BINARY();
+  MNEMO_REQUIRE_MNEMO_BINARY();
   TempDir dir("refused");
   WriteFile(dir / "keep.txt", "keep\n");
   const auto before = Snapshot(dir.path());
@@ -160,9 +156,9 @@ TEST(CliOutput, UnusablePathsAreRefusedBeforeTheWorkStarts) {
 }
 
 TEST(CliOutput, WriteErrorsExitNonZeroWithTheReason) {
-  REQUIRE_BINARY();
+  MNEMO_REQUIRE_MNEMO_BINARY();
   TempDir dir("full");
-  if (!MakeCharDevice(dir / "full", 1, 7)) GTEST_SKIP() << "mknod needs CAP_MKNOD";
+  if (!MakeCharDevice(dir / "full", 1, 7)) MNEMO_SKIP_OR_FAIL("mknod needs CAP_MKNOD");
   const std::string full = dir / "full";
   struct Case {
     std::vector<std::string> args;
@@ -193,7 +189,7 @@ TEST(CliOutput, WriteErrorsExitNonZeroWithTheReason) {
 }
 
 TEST(CliOutput, OracleRefusesToWriteOverItsInput) {
-  REQUIRE_BINARY();
+  MNEMO_REQUIRE_MNEMO_BINARY();
   TempDir dir("same");
   const std::string requests = dir / "requests.jsonl";
   WriteFile(requests, kOpsRequest);
@@ -215,7 +211,7 @@ TEST(CliOutput, OracleRefusesToWriteOverItsInput) {
 }
 
 TEST(CliOutput, InterruptedOracleLeavesNoTemporaryAndKeepsTheOldFile) {
-  REQUIRE_BINARY();
+  MNEMO_REQUIRE_MNEMO_BINARY();
   TempDir dir("interrupt");
   WriteFile(dir / "answers.jsonl", "previous answers\n");
   ASSERT_EQ(mkfifo((dir / "requests").c_str(), 0600), 0);

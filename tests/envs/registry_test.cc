@@ -38,6 +38,17 @@ TEST(Registry, ConcurrentFirstUseSeesEveryIdOnce) {
   EXPECT_GE(counts[0], 28u);  // 10 MuJoCo tasks × (v4, v5) + 4 Box2D + 4 classic ids
 }
 
+TEST(Registry, NegativeMaxEpisodeStepsIsRefusedNamingTheOption) {
+  try {
+    Make("Pendulum-v1", Options::Parse({"max_episode_steps=-1"}));
+    FAIL() << "a negative limit was accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("max_episode_steps"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("-1"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(Make("Pendulum-v1", Options::Parse({"max_episode_steps=0"})));
+}
+
 TEST(Registry, RegisteringAnIdTwiceIsRefused) {
   EnvSpec spec = FindEnv("Pendulum-v1");
   EXPECT_THROW(RegisterEnv(spec), std::logic_error);

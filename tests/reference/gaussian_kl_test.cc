@@ -12,6 +12,7 @@
 #include <limits>
 #include <numbers>
 #include <string>
+#include <utility>
 
 #include "core/errors.h"
 #include "core/rng.h"
@@ -106,6 +107,19 @@ TEST(GaussianKL, TransportEntropyInequalityHoldsWithTalagrandConstant) {
   b.std(0) = 0.5 * b.std(1);  // the largest σ_b is in the shifted coordinate
   a.std(0) = b.std(0);
   EXPECT_NEAR(GaussianW2Squared(a, b), 2.0 * b.std(1) * b.std(1) * GaussianKL(a, b), 1e-14);
+}
+
+// σ_a/σ_b below the normal range (subnormal, ~4 significant digits, or 0): KL = log(σ_b/σ_a) +
+// (σ_a² + (μ_a − μ_b)²)/(2σ_b²) − ½, here log σ_b − log σ_a − ½ up to terms below 1e-300, must
+// still be accurate to rounding (the reverse prox compares such values at 1e-12).
+TEST(GaussianKL, KLStaysAccurateWhenTheStdRatioIsNotNormal) {
+  for (const auto& [s_a, s_b] : {std::pair{4.4993294829763396e-170, 7.8745580427028938e+149},
+                                 std::pair{1e-300, 1e300}, std::pair{1e-200, 1e150}}) {
+    const DiagGaussian a{Eigen::VectorXd::Constant(1, 0.0), Eigen::VectorXd::Constant(1, s_a)};
+    const DiagGaussian b{Eigen::VectorXd::Constant(1, 1.0), Eigen::VectorXd::Constant(1, s_b)};
+    const double expected = (std::log(s_b) - std::log(s_a)) - 0.5;
+    EXPECT_NEAR(GaussianKL(a, b), expected, 4e-16 * expected) << s_a << " " << s_b;
+  }
 }
 
 TEST(GaussianKL, BadInputThrowsNamingField) {

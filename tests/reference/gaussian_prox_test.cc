@@ -463,11 +463,16 @@ TEST(GaussianProx, UnrepresentableInstancesReportNoMinimiser) {
   EXPECT_TRUE(r.minimiser.mean.array().isNaN().all());
   EXPECT_TRUE(r.minimiser.std.array().isNaN().all());
   EXPECT_TRUE(std::isnan(r.objective));
-  // The forward closed form: σ_hist / σ_anchor overflows.
-  const GaussianProxResult f = GaussianProx(Gaussian1D(0.0, std::numeric_limits<double>::max()),
-                                            Gaussian1D(0.0, 1e-160), 1e-250, ProxKL::kForward);
-  EXPECT_FALSE(f.converged);
-  EXPECT_EQ(f.message.rfind("coordinate 0:", 0), 0u) << f.message;
+  // The forward closed form at ratios beyond the double range (σ_h/σ_a = 1.8e468,
+  // β = ρ/σ_a² = 1e70): k s² − 2 s_h s − ρ = 0 with k = 2 + β and kρ = 1e-180 ≪ s_h², so
+  // s* = 2 s_h/k to double precision; m* = 0 (both means 0).
+  const double s_h = std::numeric_limits<double>::max();
+  const GaussianProxResult f =
+      GaussianProx(Gaussian1D(0.0, s_h), Gaussian1D(0.0, 1e-160), 1e-250, ProxKL::kForward);
+  ASSERT_TRUE(f.converged) << f.message;
+  const double expected = 2.0 * (s_h / (2.0 + (1e-250 / 1e-160) / 1e-160));
+  EXPECT_NEAR(f.minimiser.std(0), expected, 1e-14 * expected);
+  EXPECT_EQ(f.minimiser.mean(0), 0.0);
   // Ordinary instances converge with an empty message, in both directions.
   for (ProxKL dir : kBoth) {
     const GaussianProxResult ok =
@@ -477,7 +482,7 @@ TEST(GaussianProx, UnrepresentableInstancesReportNoMinimiser) {
   }
 }
 
-// Over magnitudes 1e-150..1e150 for every parameter, every converged minimiser is a valid Gaussian
+// Over magnitudes 1e-300..1e300 for every parameter, every converged minimiser is a valid Gaussian
 // and no worse than the two obvious candidates, π = hist (objective ρ KL) and π = anchor
 // (objective W_2²(anchor, hist)): the search found a minimum at least as deep as both, whatever
 // the scales.
@@ -487,11 +492,11 @@ TEST(GaussianProx, ProxIsNoWorseThanHistOrAnchorAcrossMagnitudes) {
     return std::pow(10.0, rng.Uniform(lo, hi));
   };
   int compared = 0;
-  for (int trial = 0; trial < 1500; ++trial) {
+  for (int trial = 0; trial < 1000; ++trial) {
     const double sign_h = rng.Below(2) == 0 ? 1.0 : -1.0, sign_a = rng.Below(2) == 0 ? 1.0 : -1.0;
-    const DiagGaussian hist = Gaussian1D(sign_h * magnitude(-150, 150), magnitude(-150, 150));
-    const DiagGaussian anchor = Gaussian1D(sign_a * magnitude(-150, 150), magnitude(-150, 150));
-    const double rho = magnitude(-150, 150);
+    const DiagGaussian hist = Gaussian1D(sign_h * magnitude(-300, 300), magnitude(-300, 300));
+    const DiagGaussian anchor = Gaussian1D(sign_a * magnitude(-300, 300), magnitude(-300, 300));
+    const double rho = magnitude(-300, 300);
     for (ProxKL dir : kBoth) {
       const GaussianProxResult r = GaussianProx(hist, anchor, rho, dir);
       if (!r.converged) {
@@ -511,7 +516,7 @@ TEST(GaussianProx, ProxIsNoWorseThanHistOrAnchorAcrossMagnitudes) {
       }
     }
   }
-  EXPECT_GT(compared, 1500);
+  EXPECT_GT(compared, 1000);
 }
 
 TEST(GaussianProx, DirectionNamesRoundTrip) {

@@ -15,6 +15,7 @@
 
 #include "core/rng.h"
 #include "reference/sinkhorn.h"
+#include "tests/support/testing.h"
 
 namespace mnemo {
 namespace {
@@ -176,7 +177,7 @@ SinkhornResult Ours(const Instance& inst, SinkhornDomain domain) {
 
 TEST(SinkhornPot, PlanAndTransportCostMatchPot) {
   PotRunner pot;
-  if (const std::string why = pot.Unavailable(); !why.empty()) GTEST_SKIP() << why;
+  if (const std::string why = pot.Unavailable(); !why.empty()) MNEMO_SKIP_OR_FAIL(why);
   Rng rng(2024);
   std::vector<Instance> instances;
   for (Eigen::Index n : {3, 8, 16})
@@ -198,7 +199,7 @@ TEST(SinkhornPot, PlanAndTransportCostMatchPot) {
       const SinkhornResult ours = Ours(inst, domain);
       ASSERT_TRUE(ours.converged) << ours.message;
       for (const PotSolution& sol : ref[k]) {
-        SCOPED_TRACE(testing::Message() << "n=" << inst.a.size() << " m=" << inst.b.size()
+        SCOPED_TRACE(::testing::Message() << "n=" << inst.a.size() << " m=" << inst.b.size()
                                         << " eps=" << inst.reg << " ours=" << ToString(domain)
                                         << " pot=" << sol.method << " niter=" << sol.niter);
         ASSERT_LT(sol.niter, 1000000 - 1) << "POT did not converge";
@@ -217,7 +218,7 @@ TEST(SinkhornPot, ReferenceInstanceOfTheAnchors) {
   // ones, so the quoted costs are within ~2 max(M) 1e-9 = 8e-9 (observed: 3.3e-11 and 1.4e-9).
   // The live POT run at stopThr = 1e-13 is compared at 1e-12.
   PotRunner pot;
-  if (const std::string why = pot.Unavailable(); !why.empty()) GTEST_SKIP() << why;
+  if (const std::string why = pot.Unavailable(); !why.empty()) MNEMO_SKIP_OR_FAIL(why);
   std::vector<Instance> instances;
   for (double reg : {1.0, 0.1, 0.01}) {
     Instance inst;

@@ -344,6 +344,18 @@ TEST(Sinkhorn, NegativeCostOverflowIsReportedInPlainDomain) {
   EXPECT_LE((log.plan - shifted.plan).lpNorm<Eigen::Infinity>(), 1e-12);
 }
 
+TEST(Sinkhorn, LogDomainPlanOverflowIsReported) {
+  // The potentials are finite (f ≈ C₁₁ ≈ −7.4e11) but f + g − C is rounded to a multiple of
+  // ulp(7.4e11) ≈ 1.2e-4, which divided by ε = 1e-8 exceeds the ≈ 709.78 where exp overflows.
+  const Eigen::VectorXd a = Eigen::VectorXd::Ones(1), b = Eigen::Vector2d(0.5, 0.5);
+  Eigen::MatrixXd cost(1, 2);
+  cost << -743498570310.8352, 801575730181.4777;
+  const SinkhornResult log = Sinkhorn(a, b, cost, Options(1e-8, SinkhornDomain::kLog));
+  EXPECT_FALSE(log.converged);
+  EXPECT_NE(log.message.find("log-domain overflow"), std::string::npos) << log.message;
+  ExpectAllFinite(log);
+}
+
 TEST(Sinkhorn, ZeroMarginalEntriesGiveZeroRows) {
   Rng rng(61);
   Instance inst = RandomInstance(5, 6, rng);
