@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
+#include "core/rng.h"
 #include "envs/mujoco/mujoco_env.h"
 #include "envs/registry.h"
-#include "core/rng.h"
 #include "envs/vector_env.h"
 
 namespace {

@@ -4,8 +4,8 @@
 
 #include <Eigen/Core>
 
-#include "reference/gaussian_prox.h"
 #include "core/rng.h"
+#include "reference/gaussian_prox.h"
 
 namespace {
 
@@ -29,8 +29,12 @@ void Run(benchmark::State& state, mnemo::ProxKL direction) {
   state.counters["d_a"] = static_cast<double>(state.range(0));
 }
 
-void BM_GaussianProxForward(benchmark::State& state) { Run(state, mnemo::ProxKL::kForward); }
-void BM_GaussianProxReverse(benchmark::State& state) { Run(state, mnemo::ProxKL::kReverse); }
+void BM_GaussianProxForward(benchmark::State& state) {
+  Run(state, mnemo::ProxKL::kForward);
+}
+void BM_GaussianProxReverse(benchmark::State& state) {
+  Run(state, mnemo::ProxKL::kReverse);
+}
 
 }  // namespace
 

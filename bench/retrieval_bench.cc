@@ -6,8 +6,8 @@
 
 #include <Eigen/Core>
 
-#include "reference/retrieval.h"
 #include "core/rng.h"
+#include "reference/retrieval.h"
 
 namespace {
 
@@ -65,7 +65,11 @@ void BM_RetrieveBatch256_Top32Median(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_RetrieveBatch256_All)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RetrieveBatch256_All)
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Arg(100000)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RetrieveBatch256_Top32Median)
     ->Arg(1000)
     ->Arg(10000)

@@ -44,8 +44,12 @@ void Run(benchmark::State& state, mnemo::SinkhornDomain domain) {
   state.counters["sweeps"] = iterations;
 }
 
-void BM_SinkhornPlain(benchmark::State& state) { Run(state, mnemo::SinkhornDomain::kPlain); }
-void BM_SinkhornLog(benchmark::State& state) { Run(state, mnemo::SinkhornDomain::kLog); }
+void BM_SinkhornPlain(benchmark::State& state) {
+  Run(state, mnemo::SinkhornDomain::kPlain);
+}
+void BM_SinkhornLog(benchmark::State& state) {
+  Run(state, mnemo::SinkhornDomain::kLog);
+}
 
 }  // namespace
 

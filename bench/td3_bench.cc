@@ -5,7 +5,8 @@
 // steps, and — on every policy_frequency-th (2nd) call — the actor update and the three Polyak
 // updates. Each benchmark iteration runs policy_frequency = 2 Updates (one critic-only, one with
 // the delayed actor and targets) and reports half their wall time as its manual time, so the
-// Time column is the mean time of ONE update with the delayed part averaged in. Replay sampling
+// Time column is the mean wall time of ONE update with the delayed part averaged in (the CPU
+// column is google-benchmark's own, per iteration: TWO updates). Replay sampling
 // is not included (ReplayBuffer::Sample of 256 transitions is timed separately, ReplaySample/…).
 // CleanRL's other settings (lr 3e-4, γ 0.99, τ 0.005, policy noise 0.2 / clip 0.5).
 #include <benchmark/benchmark.h>

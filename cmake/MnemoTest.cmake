@@ -24,7 +24,10 @@ function(mnemo_test name)
     MNEMO_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MNEMO_BINARY_DIR="${PROJECT_BINARY_DIR}")
   # gtest, Eigen and RapidCheck dominate the compile time of a test file: parse them once.
   target_precompile_headers(${name} REUSE_FROM mnemo_test_pch)
-  set(_props LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT})
+  # gtest_discover_tests passes the properties on through a generated script: a list value (two
+  # labels) must keep its semicolons escaped or only the first label survives.
+  string(REPLACE ";" "\\;" _labels "${ARG_LABELS}")
+  set(_props LABELS "${_labels}" TIMEOUT ${ARG_TIMEOUT})
   if(ARG_ENV)
     list(APPEND _props ENVIRONMENT "${ARG_ENV}")
   endif()

@@ -63,14 +63,16 @@ void RequireInRange(double x, double lo, double hi, std::string_view field) {
 
 namespace {
 template <typename Pred>
-void RequireEach(const Eigen::Ref<const Eigen::MatrixXd>& x, std::string_view field,
-                 std::string_view what, Pred ok) {
+void RequireEach(const Eigen::Ref<const Eigen::MatrixXd>& x,
+                 std::string_view field,
+                 std::string_view what,
+                 Pred ok) {
   RequireFinite(x, field);
   for (Eigen::Index j = 0; j < x.cols(); ++j)
     for (Eigen::Index i = 0; i < x.rows(); ++i)
       if (!ok(x(i, j)))
-        ThrowInvalid(field, "entry " + Where(x, i, j) + " must be " + std::string(what) +
-                                " (got " + FormatNumber(x(i, j)) + ")");
+        ThrowInvalid(field, "entry " + Where(x, i, j) + " must be " + std::string(what) + " (got " +
+                                FormatNumber(x(i, j)) + ")");
 }
 }  // namespace
 
@@ -84,15 +86,16 @@ void RequireAllNonNegative(const Eigen::Ref<const Eigen::MatrixXd>& x, std::stri
 
 void RequireSize(Eigen::Index actual, Eigen::Index expected, std::string_view field) {
   if (actual != expected)
-    ThrowInvalid(field, "has size " + std::to_string(actual) + ", expected " +
-                            std::to_string(expected));
+    ThrowInvalid(field,
+                 "has size " + std::to_string(actual) + ", expected " + std::to_string(expected));
 }
 
 void RequireNonEmpty(Eigen::Index size, std::string_view field) {
   if (size == 0) ThrowInvalid(field, "must not be empty");
 }
 
-void RequireProbabilityVector(const Eigen::Ref<const Eigen::VectorXd>& p, std::string_view field,
+void RequireProbabilityVector(const Eigen::Ref<const Eigen::VectorXd>& p,
+                              std::string_view field,
                               double tol) {
   RequireNonEmpty(p.size(), field);
   RequireAllNonNegative(p, field);

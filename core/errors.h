@@ -30,7 +30,9 @@ class SimulationError : public std::runtime_error {
 };
 
 namespace internal {
-[[noreturn]] void CheckFailed(const char* file, int line, const char* condition,
+[[noreturn]] void CheckFailed(const char* file,
+                              int line,
+                              const char* condition,
                               const std::string& detail);
 
 // Collects an optional streamed detail for MNEMO_CHECK, then aborts in its destructor.
@@ -64,8 +66,8 @@ std::string FormatNumber(double x);
 // Input validation helpers. Each throws InvalidArgument naming `field` and the offending value.
 void RequireFinite(double x, std::string_view field);
 void RequireFinite(const Eigen::Ref<const Eigen::MatrixXd>& x, std::string_view field);
-void RequirePositive(double x, std::string_view field);     // finite and > 0
-void RequireNonNegative(double x, std::string_view field);  // finite and >= 0
+void RequirePositive(double x, std::string_view field);                       // finite and > 0
+void RequireNonNegative(double x, std::string_view field);                    // finite and >= 0
 void RequireInRange(double x, double lo, double hi, std::string_view field);  // lo <= x <= hi
 void RequireAllPositive(const Eigen::Ref<const Eigen::MatrixXd>& x, std::string_view field);
 void RequireAllNonNegative(const Eigen::Ref<const Eigen::MatrixXd>& x, std::string_view field);
@@ -78,7 +80,8 @@ void RequireNonEmpty(Eigen::Index size, std::string_view field);
 // float32 probabilities (the agents' networks) must widen them to double and renormalise (divide
 // by their double sum) before calling an operator of reference/, or pass its own tol.
 inline constexpr double kProbabilitySumTolerance = 1e-9;
-void RequireProbabilityVector(const Eigen::Ref<const Eigen::VectorXd>& p, std::string_view field,
+void RequireProbabilityVector(const Eigen::Ref<const Eigen::VectorXd>& p,
+                              std::string_view field,
                               double tol = kProbabilitySumTolerance);
 
 }  // namespace mnemo

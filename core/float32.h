@@ -3,8 +3,8 @@
 //
 // Written through a volatile float so that no optimiser can drop the round trip: GCC 12.2's SLP
 // vectoriser (on at -O2) merges two adjacent stores of static_cast<float>(x) widened back to double
-// into one vector store and drops the rounding (e.g. `out[0] = float(cos θ); out[1] = float(sin θ);`
-// stores the unrounded doubles). The cost is one store and one load per value.
+// into one vector store and drops the rounding (e.g. `out[0] = float(cos θ); out[1] = float(sin
+// θ);` stores the unrounded doubles). The cost is one store and one load per value.
 // tests/toolchain/float_rounding_test.cc checks this helper in exactly that pattern.
 #pragma once
 

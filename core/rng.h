@@ -1,8 +1,8 @@
 // The project's one random number generator. There is no global RNG anywhere: everything that
 // samples takes an explicit `Rng&` (or owns one, as every env does), and tests use fixed seeds.
 //
-// The engine is std::mt19937_64, whose output sequence the C++ standard fixes. The distributions are
-// written out below instead of taken from <random> (std::normal_distribution and friends are
+// The engine is std::mt19937_64, whose output sequence the C++ standard fixes. The distributions
+// are written out below instead of taken from <random> (std::normal_distribution and friends are
 // implementation-defined), so the same seed gives the same numbers with every standard library and
 // in every reimplementation that follows these formulas:
 //   Uniform01()  U = (w >> 11) · 2^-53 for one 64-bit word w: a dyadic rational in [0, 1)
@@ -14,13 +14,12 @@
 //                a whole number of copies of {0, …, n − 1}, and j = w mod n
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <iosfwd>
 #include <limits>
 #include <random>
 #include <string>
-
-#include <Eigen/Core>
 
 namespace mnemo {
 
@@ -57,7 +56,9 @@ class Rng {
 
 // n draws of N(mean, diag(std²)), one per row: X(p, j) = mean_j + std_j Z, drawn row by row.
 // Throws InvalidArgument when the sizes differ, n < 0, or an entry is not finite / std < 0.
-Eigen::MatrixXd SampleDiagGaussian(const Eigen::VectorXd& mean, const Eigen::VectorXd& std,
-                                   Eigen::Index n, Rng& rng);
+Eigen::MatrixXd SampleDiagGaussian(const Eigen::VectorXd& mean,
+                                   const Eigen::VectorXd& std,
+                                   Eigen::Index n,
+                                   Rng& rng);
 
 }  // namespace mnemo

@@ -1,8 +1,8 @@
 // The registry of task ids, as gymnasium.make: Make("Hopper-v4", options) builds the task with its
 // keyword options and wraps it in a TimeLimit of the id's max_episode_steps (option
-// "max_episode_steps" overrides it; 0 means no limit, a negative value is refused). MakeUnlimited builds the
-// bare task. Unknown ids and unknown options throw InvalidArgument listing the valid ones.
-// The built-in tasks are registered explicitly, once, before the first lookup or registration
+// "max_episode_steps" overrides it; 0 means no limit, a negative value is refused). MakeUnlimited
+// builds the bare task. Unknown ids and unknown options throw InvalidArgument listing the valid
+// ones. The built-in tasks are registered explicitly, once, before the first lookup or registration
 // (envs/builtin_envs.h), so every executable that links mnemo::envs sees every id; RegisterEnv adds
 // more (a duplicate id throws std::logic_error).
 #pragma once

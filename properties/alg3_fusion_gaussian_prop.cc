@@ -12,10 +12,10 @@
 #include <cstdlib>
 #include <iomanip>
 
+#include "core/rng.h"
 #include "properties/generators.h"
 #include "reference/gaussian_prox.h"
 #include "reference/gaussian_sample_fusion.h"
-#include "core/rng.h"
 
 namespace mnemo::properties {
 namespace {

@@ -1,6 +1,6 @@
-// RapidCheck generators shared by the properties of Appendix B (B.1, B.2, B.3): the fusion weight β,
-// the √κ of the (A2) bounds and the rational correlations, all on dyadic grids so that every drawn
-// double is exact in the rational arithmetic of theory/app_b_moments.h.
+// RapidCheck generators shared by the properties of Appendix B (B.1, B.2, B.3): the fusion weight
+// β, the √κ of the (A2) bounds and the rational correlations, all on dyadic grids so that every
+// drawn double is exact in the rational arithmetic of theory/app_b_moments.h.
 #pragma once
 
 #include <rapidcheck.h>
@@ -16,10 +16,9 @@ inline constexpr std::int64_t kDyadicSteps = std::int64_t(1) << 20;  // dyadic g
 
 // β ∈ [0, 1], with mass at and near the ends.
 inline rc::Gen<double> BetaGen() {
-  return rc::gen::oneOf(rc::gen::just(0.0), rc::gen::just(1.0),
-                        DoubleInRange(0.0, 1.0 / 1024, kDyadicSteps),
-                        DoubleInRange(1.0 - 1.0 / 1024, 1.0, kDyadicSteps),
-                        DoubleInRange(0.0, 1.0, kDyadicSteps));
+  return rc::gen::oneOf(
+      rc::gen::just(0.0), rc::gen::just(1.0), DoubleInRange(0.0, 1.0 / 1024, kDyadicSteps),
+      DoubleInRange(1.0 - 1.0 / 1024, 1.0, kDyadicSteps), DoubleInRange(0.0, 1.0, kDyadicSteps));
 }
 
 // √κ ∈ [0, 1 − 2^-20], with mass at 0 and just below 1.

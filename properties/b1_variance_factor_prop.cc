@@ -27,17 +27,16 @@ using app_b::Chi;
 using app_b::ChiPlus;
 using app_b::Exact;
 using app_b::Rational;
+using properties::BetaGen;
+using properties::Correlation;
+using properties::CorrelationParamGen;
 using properties::DoubleInRange;
 using properties::kDyadicSteps;
-using properties::Correlation;
 using properties::MakeCorrelation;
-using properties::CorrelationParamGen;
 using properties::SqrtKappaGen;
-using properties::BetaGen;
 
 // Fixed RapidCheck seed unless RC_PARAMS is already set (deep mode locally).
 const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=46081", /*overwrite=*/0) == 0; }();
-
 
 // Var((1 − β)ĝ + βḡ) and Var ĝ from the four atoms of (z₁, z₂), with ĝ = g + ξ, ḡ = g + b + ζ.
 struct LawVariances {

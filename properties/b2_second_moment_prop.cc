@@ -28,16 +28,15 @@ using app_b::Chi;
 using app_b::ChiPlus;
 using app_b::Exact;
 using app_b::Rational;
+using properties::BetaGen;
+using properties::Correlation;
+using properties::CorrelationParamGen;
 using properties::DoubleInRange;
 using properties::kDyadicSteps;
-using properties::Correlation;
 using properties::MakeCorrelation;
-using properties::CorrelationParamGen;
 using properties::SqrtKappaGen;
-using properties::BetaGen;
 
 const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=46082", /*overwrite=*/0) == 0; }();
-
 
 std::vector<Rational> DrawDyadicVector(int d, double lo, double hi) {
   std::vector<Rational> v;
@@ -141,8 +140,8 @@ RC_GTEST_PROP(LemmaB2, BracesHold, ()) {
   const int d = *properties::IntInRange(1, 4);
   const double beta = *BetaGen();
   const double sqrt_kappa = *SqrtKappaGen();
-  const double rho =
-      *rc::gen::oneOf(rc::gen::just(-1.0), rc::gen::just(1.0), DoubleInRange(-1.0, 1.0, kDyadicSteps));
+  const double rho = *rc::gen::oneOf(rc::gen::just(-1.0), rc::gen::just(1.0),
+                                     DoubleInRange(-1.0, 1.0, kDyadicSteps));
   const bool tight = *rc::gen::arbitrary<bool>();  // g = βb and B = ‖b‖: (B.2b) with equality
   RC_LOG() << std::setprecision(17) << "d=" << d << " beta=" << beta << " sqrt_kappa=" << sqrt_kappa
            << " rho=" << rho << " tight=" << tight;

@@ -19,8 +19,8 @@
 #include <limits>
 #include <vector>
 
-#include "properties/generators.h"
 #include "core/rng.h"
+#include "properties/generators.h"
 #include "theory/app_b_moments.h"
 #include "theory/smooth_objective.h"
 

@@ -19,8 +19,8 @@
 #include <iomanip>
 #include <limits>
 
-#include "properties/generators.h"
 #include "core/rng.h"
+#include "properties/generators.h"
 #include "theory/gaussian_policy_family.h"
 #include "theory/memory_operator.h"
 #include "theory/tabular_mdp.h"

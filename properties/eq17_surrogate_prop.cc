@@ -15,8 +15,8 @@
 #include <iomanip>
 #include <numbers>
 
-#include "properties/generators.h"
 #include "core/rng.h"
+#include "properties/generators.h"
 #include "theory/audit.h"
 #include "theory/ppo_surrogate.h"
 

@@ -13,9 +13,9 @@
 #include <cstdlib>
 #include <iomanip>
 
+#include "core/rng.h"
 #include "properties/generators.h"
 #include "reference/gaussian_prox.h"
-#include "core/rng.h"
 #include "theory/gaussian_policy_family.h"
 #include "theory/memory_operator.h"
 

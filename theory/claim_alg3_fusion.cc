@@ -30,12 +30,12 @@
 #include <string>
 #include <vector>
 
-#include "reference/categorical_fusion.h"
 #include "core/errors.h"
+#include "core/rng.h"
+#include "reference/categorical_fusion.h"
 #include "reference/gaussian_barycenter.h"
 #include "reference/gaussian_prox.h"
 #include "reference/gaussian_sample_fusion.h"
-#include "core/rng.h"
 #include "reference/sinkhorn.h"
 #include "theory/categorical_prox.h"
 #include "theory/claim.h"

@@ -24,10 +24,10 @@
 #include <optional>
 #include <vector>
 
+#include "core/rng.h"
 #include "reference/diag_gaussian.h"
 #include "reference/gaussian_kl.h"
 #include "reference/gaussian_w2.h"
-#include "core/rng.h"
 #include "theory/appendix_c_common.h"
 #include "theory/claim.h"
 

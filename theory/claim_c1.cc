@@ -23,9 +23,9 @@
 #include <string>
 #include <vector>
 
+#include "core/rng.h"
 #include "reference/gaussian_prox.h"
 #include "reference/gaussian_w2.h"
-#include "core/rng.h"
 #include "theory/appendix_c_common.h"
 #include "theory/claim.h"
 #include "theory/gaussian_policy_family.h"

@@ -22,8 +22,8 @@
 #include <string>
 #include <vector>
 
-#include "reference/gaussian_prox.h"
 #include "core/rng.h"
+#include "reference/gaussian_prox.h"
 #include "theory/appendix_c_common.h"
 #include "theory/claim.h"
 #include "theory/gaussian_policy_family.h"

@@ -35,9 +35,9 @@
 #include <string>
 #include <vector>
 
+#include "core/rng.h"
 #include "reference/adaptive_gate.h"
 #include "reference/retrieval.h"
-#include "core/rng.h"
 #include "theory/claim.h"
 #include "theory/eigen_json.h"
 #include "theory/momentum_system.h"

@@ -31,10 +31,10 @@
 #include <string>
 #include <vector>
 
+#include "core/rng.h"
 #include "reference/gaussian_barycenter.h"
 #include "reference/gaussian_prox.h"
 #include "reference/gaussian_w2.h"
-#include "core/rng.h"
 #include "theory/claim.h"
 #include "theory/poly_mod_p.h"
 #include "theory/prox_oracle.h"
@@ -77,7 +77,7 @@ ProxInstance DrawExtremeInstance(Rng& rng, int d) {
   for (int j = 0; j < d; ++j) {
     const double s_a = j == 0 ? s_ref : LogUniform(rng, -4, 4);
     const double s_h = rng.Uniform01() < 0.2 ? s_a * (1.0 + 1e-6 * (2.0 * rng.Uniform01() - 1.0))
-                                            : LogUniform(rng, -4, 4);
+                                             : LogUniform(rng, -4, 4);
     const double scale = std::max(s_a, s_h) * LogUniform(rng, -2, 2);
     const double m_a = scale * rng.Normal();
     const double m_h = rng.Uniform01() < 0.2 ? m_a : m_a + scale * rng.Normal();
@@ -262,9 +262,8 @@ ReadingReport ReverseAppendixC(const AuditContext& ctx) {
   const int n_cross = ctx.Cases(200, 5000);
   double worst_gap = -std::numeric_limits<double>::infinity();
   for (int k = 0; k < n_cross; ++k) {
-    const ProxCoordinate c{2.0 * rng.Normal(), LogUniform(rng, -2, 1),
-                           2.0 * rng.Normal(), LogUniform(rng, -2, 1),
-                           LogUniform(rng, -2, 2)};
+    const ProxCoordinate c{2.0 * rng.Normal(), LogUniform(rng, -2, 1), 2.0 * rng.Normal(),
+                           LogUniform(rng, -2, 1), LogUniform(rng, -2, 2)};
     const DiagGaussian h1{Eigen::VectorXd::Constant(1, c.m_h), Eigen::VectorXd::Constant(1, c.s_h)};
     const DiagGaussian a1{Eigen::VectorXd::Constant(1, c.m_a), Eigen::VectorXd::Constant(1, c.s_a)};
     const GaussianProxResult r = GaussianProx(h1, a1, c.rho, ProxKL::kReverse);

@@ -19,8 +19,8 @@
 #include <limits>
 #include <vector>
 
-#include "reference/gaussian_prox.h"
 #include "core/rng.h"
+#include "reference/gaussian_prox.h"
 #include "theory/appendix_c_common.h"
 #include "theory/claim.h"
 #include "theory/gaussian_policy_family.h"

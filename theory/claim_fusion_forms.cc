@@ -33,9 +33,9 @@
 #include <string>
 #include <vector>
 
+#include "core/rng.h"
 #include "reference/gradient_fusion.h"
 #include "reference/retrieval.h"
-#include "core/rng.h"
 #include "theory/claim.h"
 #include "theory/eigen_json.h"
 #include "theory/momentum_system.h"

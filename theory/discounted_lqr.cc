@@ -8,8 +8,8 @@
 #include <string_view>
 
 #include "core/errors.h"
-#include "theory/matrix_checks.h"
 #include "theory/lqr.h"
+#include "theory/matrix_checks.h"
 
 namespace mnemo::theory {
 namespace {

@@ -26,8 +26,8 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "reference/diag_gaussian.h"
 #include "core/rng.h"
+#include "reference/diag_gaussian.h"
 
 namespace mnemo::theory {
 

@@ -9,9 +9,13 @@
 
 namespace mnemo::theory {
 
-double MaxAbs(const Eigen::MatrixXd& M) { return M.size() == 0 ? 0.0 : M.cwiseAbs().maxCoeff(); }
+double MaxAbs(const Eigen::MatrixXd& M) {
+  return M.size() == 0 ? 0.0 : M.cwiseAbs().maxCoeff();
+}
 
-void RequireShape(const Eigen::MatrixXd& M, Eigen::Index rows, Eigen::Index cols,
+void RequireShape(const Eigen::MatrixXd& M,
+                  Eigen::Index rows,
+                  Eigen::Index cols,
                   std::string_view field) {
   if (M.rows() != rows || M.cols() != cols)
     ThrowInvalid(

@@ -11,7 +11,9 @@ namespace mnemo::theory {
 double MaxAbs(const Eigen::MatrixXd& M);
 
 // M is rows × cols with finite entries.
-void RequireShape(const Eigen::MatrixXd& M, Eigen::Index rows, Eigen::Index cols,
+void RequireShape(const Eigen::MatrixXd& M,
+                  Eigen::Index rows,
+                  Eigen::Index cols,
                   std::string_view field);
 
 // M is symmetric within 1e-12 relative (to max(1, max|M_ij|)) and positive semi-definite

@@ -5,8 +5,8 @@
 #include <numbers>
 
 #include "core/errors.h"
-#include "reference/gaussian_prox.h"
 #include "core/rng.h"
+#include "reference/gaussian_prox.h"
 
 namespace mnemo::theory {
 namespace {

@@ -13,10 +13,10 @@
 
 #include <Eigen/Core>
 #include <functional>
-#include "core/rng.h"
 #include <string>
 #include <vector>
 
+#include "core/rng.h"
 #include "reference/diag_gaussian.h"
 
 namespace mnemo::theory {

@@ -124,7 +124,7 @@ LogisticData SyntheticLogisticData(Index n, Index d, Rng& rng, VectorXd* theta_t
   data.y.resize(n);
   for (Index i = 0; i < n; ++i) {
     for (Index j = 0; j < d; ++j) data.X(i, j) = rng.Normal();  // x_i ~ N(0, I)
-    const double p = Sigmoid(data.X.row(i).dot(theta));  // P(y_i = +1) = σ(x_iᵀθ_true)
+    const double p = Sigmoid(data.X.row(i).dot(theta));         // P(y_i = +1) = σ(x_iᵀθ_true)
     data.y(i) = rng.Uniform01() < p ? 1.0 : -1.0;
   }
   if (theta_true != nullptr) *theta_true = theta;
@@ -241,8 +241,8 @@ GradientEstimates SampleGradientEstimates(const GradientNoiseModel& model,
   out.xi.resize(d);
   out.zeta.resize(d);
   for (Index j = 0; j < d; ++j) {
-    const double z = rng.Normal();                           // ξ_j / s
-    const double z_prime = rng.Normal();                     // ξ'_j / s, independent of ξ
+    const double z = rng.Normal();                                  // ξ_j / s
+    const double z_prime = rng.Normal();                            // ξ'_j / s, independent of ξ
     out.xi(j) = s * z;                                              // ξ_j ~ N(0, σ²/d)
     out.zeta(j) = sqrt_kappa * s * (rho * z + rho_perp * z_prime);  // ζ = √κ(ρξ + √(1−ρ²)ξ')
   }

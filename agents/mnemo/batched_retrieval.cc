@@ -157,8 +157,10 @@ double Median(double* x, Index n) {
   return 0.5 * (lower + upper);
 }
 
-// w_i over the n selected candidates (reference NeighbourWeights).
-void Weights(const RetrievalCandidate* c,
+// w_i over the n selected items, from their κ_i (score) and ‖s − s_i‖ (dist) (reference
+// NeighbourWeights).
+void Weights(const double* score,
+             const double* dist,
              Index n,
              const RetrievalOptions& options,
              RetrievalWorkspace& ws) {
@@ -168,27 +170,26 @@ void Weights(const RetrievalCandidate* c,
   const double eps = options.similarity.eps;
   switch (options.weighting) {
     case Weighting::kSoftmax:
-      for (Index j = 0; j < n; ++j) a[j] = c[j].score;
-      ShiftedSoftmax(a, n, tau, w);  // w_i ∝ exp(κ_i / τ), eq. 58
+      ShiftedSoftmax(score, n, tau, w);  // w_i ∝ exp(κ_i / τ), eq. 58
       return;
     case Weighting::kExpDistance:
-      for (Index j = 0; j < n; ++j) a[j] = -(1.0 - c[j].score);  // −d_i, d_i = 1 − κ_i
+      for (Index j = 0; j < n; ++j) a[j] = -(1.0 - score[j]);  // −d_i, d_i = 1 − κ_i
       ShiftedSoftmax(a, n, tau, w);  // w_i ∝ exp(−(1 − κ_i) / τ), Alg. 3 line 15
       return;
     case Weighting::kMedianSoftmax: {
       double* d = ws.scratch.data();
-      for (Index j = 0; j < n; ++j) d[j] = 1.0 - c[j].score;  // d_i = 1 − κ_i, (B3)
-      const double median = std::max(Median(d, n), eps);      // floored at ε
-      for (Index j = 0; j < n; ++j) a[j] = -(1.0 - c[j].score);
+      for (Index j = 0; j < n; ++j) d[j] = 1.0 - score[j];  // d_i = 1 − κ_i, (B3)
+      const double median = std::max(Median(d, n), eps);    // floored at ε
+      for (Index j = 0; j < n; ++j) a[j] = -(1.0 - score[j]);
       ShiftedSoftmax(a, n, median, w);  // w_i ∝ exp(−d_i / median), eq. 21
       return;
     }
     case Weighting::kInverseDistance: {
       double d_min = std::numeric_limits<double>::infinity();
-      for (Index j = 0; j < n; ++j) d_min = std::min(d_min, c[j].distance);  // min_j ‖s − s_j‖
+      for (Index j = 0; j < n; ++j) d_min = std::min(d_min, dist[j]);  // min_j ‖s − s_j‖
       double sum = 0.0;
       for (Index j = 0; j < n; ++j) {
-        w[j] = (d_min + eps) / (c[j].distance + eps);  // ∝ 1 / (‖s − s_i‖ + ε), eq. 60, ∈ (0, 1]
+        w[j] = (d_min + eps) / (dist[j] + eps);  // ∝ 1 / (‖s − s_i‖ + ε), eq. 60, ∈ (0, 1]
         sum += w[j];
       }
       for (Index j = 0; j < n; ++j) w[j] /= sum;
@@ -196,6 +197,55 @@ void Weights(const RetrievalCandidate* c,
     }
   }
   MNEMO_CHECK(false) << "unhandled Weighting " << static_cast<int>(options.weighting);
+}
+
+// Phase 2 for every item at once (k = m): the Rescore formulas, dimension-major so that the loops
+// run over the items (contiguous in each key column) and vectorise. Writes κ_i into ws.score and
+// ‖s − s_i‖ into ws.dist, slot order.
+void RescoreAll(const Eigen::MatrixXf& keys,
+                Index m,
+                const double* q,
+                double q_sq,
+                const double* att,
+                const SimilarityOptions& sim,
+                RetrievalWorkspace& ws) {
+  auto score = ws.score.head(m).array();  // accumulates ⟨s, s_i⟩ first
+  auto dist = ws.dist.head(m).array();    // accumulates ‖s − s_i‖² first
+  auto k_sq = ws.scratch.head(m).array();
+  score.setZero();
+  dist.setZero();
+  k_sq.setZero();
+  for (Index j = 0; j < keys.cols(); ++j) {
+    const auto kj = keys.col(j).head(m).cast<double>().array();  // (s_i)_j for every i
+    dist += (kj - q[j]).square();                                // ‖s − s_i‖²
+    k_sq += kj.square();                                         // ‖s_i‖²
+    score += kj * (att != nullptr ? att[j] : q[j]);  // ⟨s, s_i⟩ or ⟨W_q s, W_k s_i⟩/√d
+  }
+  const double eps = sim.eps;
+  const double q_norm = std::sqrt(q_sq);
+  switch (sim.kernel) {
+    case SimilarityKernel::kEuclidean:
+      score = -dist;  // κ = −‖s − s_i‖², eq. 59
+      dist = dist.sqrt();
+      return;
+    case SimilarityKernel::kInverseDistance:
+      dist = dist.sqrt();
+      score = 1.0 / (dist + eps);  // κ = 1 / (‖s − s_i‖ + ε), eq. 60
+      return;
+    case SimilarityKernel::kCosine:
+      dist = dist.sqrt();
+      score = score / (q_norm * k_sq.sqrt() + eps);  // cos, eq. 19
+      return;
+    case SimilarityKernel::kMixed:
+      dist = dist.sqrt();
+      k_sq = k_sq.sqrt();  // ‖s_i‖
+      score = sim.alpha * (score / (q_norm * k_sq + eps)) +
+              (1.0 - sim.alpha) * (1.0 - dist / (k_sq.max(q_norm) + eps));  // eq. 19
+      return;
+    case SimilarityKernel::kAttention:
+      dist = dist.sqrt();  // κ = ⟨W_q s, W_k s_i⟩ / √d, eq. 61, already in score
+      return;
+  }
 }
 
 template <typename Matrix>
@@ -216,6 +266,8 @@ void RetrievalWorkspace::Reserve(Index capacity, Index state_dim, Index batch, s
     hi.resize(capacity);
     tmp.resize(capacity);
     weights.resize(capacity);
+    score.resize(capacity);
+    dist.resize(capacity);
     exponents.resize(capacity);
     scratch.resize(capacity);
   }
@@ -349,28 +401,44 @@ void RetrieveBatch(const GradientMemory& memory,
           }
         }
         MNEMO_CHECK(n_cand >= k) << n_cand << " candidates for k = " << k;
+        // Phase 2: I_k(s) by (κ desc, logical asc), over the preallocated candidate buffer.
+        if (n_cand > k) std::nth_element(cand, cand + k, cand + n_cand, Before);
+        std::sort(cand, cand + k, Before);
       } else {
-        for (std::size_t i = 0; i < m; ++i) {
-          cand[i] = Rescore(memory.keys(), i, q, q_sq, att, sim);
-          cand[i].logical = static_cast<std::uint32_t>(memory.Logical(i));
-        }
+        // k = m: every item, vectorised; ranked only when the caller wants the neighbours.
+        RescoreAll(memory.keys(), mi, q, q_sq, att, sim, ws);
         n_cand = m;
+        if (neighbours) {
+          for (std::size_t i = 0; i < m; ++i) {
+            const auto ii = static_cast<Index>(i);
+            cand[i].score = ws.score(ii);
+            cand[i].distance = ws.dist(ii);
+            cand[i].slot = static_cast<std::uint32_t>(i);
+            cand[i].logical = static_cast<std::uint32_t>(memory.Logical(i));
+          }
+          std::sort(cand, cand + m, Before);
+        }
       }
-      // Phase 2: I_k(s) by (κ desc, logical asc), over the preallocated candidate buffer.
-      if (n_cand > k) std::nth_element(cand, cand + k, cand + n_cand, Before);
-      if (n_cand > k || neighbours) std::sort(cand, cand + k, Before);
-
-      Weights(cand, ki, options, ws);  // w_i, i ∈ I_k(s)
-      const double* w = ws.weights.data();
-      double nearest = std::numeric_limits<double>::infinity(), mean = 0.0;
-      for (Index j = 0; j < ki; ++j) {
-        nearest = std::min(nearest, cand[j].distance);
-        mean += w[j] * cand[j].distance;
+      // The selected items' κ and distances in rank order (slot order for an unranked k = m).
+      const bool ranked = select || neighbours;
+      if (ranked) {
+        for (Index j = 0; j < ki; ++j) {
+          ws.score(j) = cand[j].score;
+          ws.dist(j) = cand[j].distance;
+        }
       }
+      Weights(ws.score.data(), ws.dist.data(), ki, options, ws);  // w_i, i ∈ I_k(s)
+      const auto w = ws.weights.head(ki);
+      const auto dist = ws.dist.head(ki);
+      const double nearest = dist.minCoeff();  // min ‖s − s_i‖
+      const double mean = w.dot(dist);         // Σ w_i ‖s − s_i‖
       for (Index c = 0; c < d_a; ++c) {
-        double acc = 0.0;
-        for (Index j = 0; j < ki; ++j)
-          acc += w[j] * static_cast<double>(values(cand[j].slot, c));  // Σ w_i ∇_i, eq. 14 / 58
+        double acc = 0.0;  // Σ w_i ∇_i, eq. 14 / 58
+        if (ranked) {
+          for (Index j = 0; j < ki; ++j) acc += w(j) * static_cast<double>(values(cand[j].slot, c));
+        } else {
+          acc = values.col(c).head(mi).cast<double>().dot(w);
+        }
         out.grad_hist(c, b) = static_cast<float>(acc);
       }
       out.count(b) = static_cast<int>(k);
@@ -381,7 +449,7 @@ void RetrieveBatch(const GradientMemory& memory,
         for (Index j = 0; j < ki; ++j) {
           out.indices(j, b) = static_cast<int>(cand[j].logical);
           out.scores(j, b) = cand[j].score;
-          out.weights(j, b) = w[j];
+          out.weights(j, b) = w(j);
         }
       }
     }

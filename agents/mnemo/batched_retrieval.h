@@ -26,7 +26,8 @@
 //   2. Rescoring: the candidates' κ_i and ‖s − s_i‖ are recomputed directly, in double, from the
 //      float-stored keys (the reference's formulas), then ordered by (κ desc, logical index asc)
 //      with std::nth_element + std::sort over a preallocated buffer. When k = m there is no
-//      selection and phase 1 is skipped: every item is rescored.
+//      selection and phase 1 is skipped: every item is rescored (dimension-major, vectorised over
+//      the items) and ranked only for RetrievalDetail::kNeighbours.
 //   Weights and ∇_hist are then computed in double and stored as float.
 // Consequence: the retrieved indices are the reference's whenever its scores are separated by more
 // than the double rounding of κ (~1e-15 relative), and the outputs differ from the reference on the
@@ -94,6 +95,7 @@ struct RetrievalWorkspace {
   Eigen::ArrayXf lo, hi, tmp;    // M, the interval holding κ_i (and scratch)
   std::vector<float> heap;       // k_cap, the k largest lo_i
   std::vector<RetrievalCandidate> candidates;   // M
+  Eigen::VectorXd score, dist;                  // M, κ_i and ‖s − s_i‖ of the selected items
   Eigen::VectorXd weights, exponents, scratch;  // M
   nn::GemmWorkspace gemm;
 };

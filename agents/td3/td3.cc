@@ -180,7 +180,7 @@ TD3UpdateStats TD3::Update(const ReplayBatch& batch, Rng& rng, ActionGradientTra
   TD3UpdateStats stats;
   stats.update = ++num_updates_;
 
-  // --- Target-policy smoothing: ε = clip(policy_noise · z, ±noise_clip) ⊙ scale (TD3 eq. 15).
+  // --- Target-policy smoothing: ε = clip(policy_noise · z, ±noise_clip) ⊙ scale (TD3 paper §5.3).
   const auto sigma = static_cast<float>(options_.policy_noise);
   const auto clip = static_cast<float>(options_.noise_clip);
   for (Eigen::Index i = 0; i < b; ++i)

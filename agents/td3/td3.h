@@ -4,7 +4,7 @@
 //
 // One Update on a minibatch {(s_i, a_i, r_i, s'_i, d_i)} of B transitions (d = terminated):
 //   ε_i   = clip(policy_noise · z_i, −noise_clip, noise_clip) ⊙ scale,  z_i ~ N(0, I)
-//           (target-policy smoothing, TD3 eq. 15; CleanRL multiplies the CLIPPED noise by
+//           (target-policy smoothing, TD3 paper §5.3; CleanRL multiplies the CLIPPED noise by
 //           action_scale = (high − low)/2, so both policy_noise and noise_clip are in units of the
 //           half-range: 0.2 and 0.5 are 0.4 and 1.0 in Pendulum's torque units, [−2, 2])
 //   a'_i  = clip(μ_θ'(s'_i) + ε_i, low, high)

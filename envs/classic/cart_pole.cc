@@ -1,12 +1,12 @@
 #include "envs/classic/cart_pole.h"
-#include "envs/builtin_envs.h"
 
 #include <cmath>
 #include <limits>
 #include <numbers>
 
-#include "core/float32.h"
 #include "core/errors.h"
+#include "core/float32.h"
+#include "envs/builtin_envs.h"
 #include "envs/registry.h"
 
 namespace mnemo::envs {
@@ -99,10 +99,10 @@ std::unique_ptr<Env> MakeCartPole(OptionReader& reader, int version) {
 }  // namespace
 
 void RegisterCartPole() {
-  RegisterEnv({"CartPole-v1", 500, 475.0, "classic",
-                    [](OptionReader& r) { return MakeCartPole(r, 1); }});
-  RegisterEnv({"CartPole-v0", 200, 195.0, "classic",
-                    [](OptionReader& r) { return MakeCartPole(r, 0); }});
+  RegisterEnv(
+      {"CartPole-v1", 500, 475.0, "classic", [](OptionReader& r) { return MakeCartPole(r, 1); }});
+  RegisterEnv(
+      {"CartPole-v0", 200, 195.0, "classic", [](OptionReader& r) { return MakeCartPole(r, 0); }});
 }
 
 }  // namespace mnemo::envs

@@ -1,11 +1,11 @@
 #include "envs/classic/mountain_car_continuous.h"
-#include "envs/builtin_envs.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "core/float32.h"
 #include "core/errors.h"
+#include "core/float32.h"
+#include "envs/builtin_envs.h"
 #include "envs/registry.h"
 
 namespace mnemo::envs {

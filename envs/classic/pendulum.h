@@ -19,9 +19,9 @@
 #include <optional>
 #include <string>
 
+#include "core/rng.h"
 #include "envs/env.h"
 #include "envs/options.h"
-#include "core/rng.h"
 
 namespace mnemo::envs {
 

@@ -1,10 +1,10 @@
 #include "envs/mujoco/ant.h"
-#include "envs/builtin_envs.h"
 
 #include <cmath>
 #include <limits>
 
 #include "core/errors.h"
+#include "envs/builtin_envs.h"
 #include "envs/mujoco/register_versions.h"
 
 namespace mnemo::envs {
@@ -44,8 +44,8 @@ Ant::Ant(const AntOptions& options)
   RequireNonNegativeOption(options.reset_noise_scale, "reset_noise_scale");
   if (options.contact_force_range.low > options.contact_force_range.high)
     ThrowInvalid(id() + " option contact_force_range",
-                 "low must be <= high (got " + FormatNumber(options.contact_force_range.low) + ", " +
-                     FormatNumber(options.contact_force_range.high) + ")");
+                 "low must be <= high (got " + FormatNumber(options.contact_force_range.low) +
+                     ", " + FormatNumber(options.contact_force_range.high) + ")");
   if (options.main_body < 0 || options.main_body >= model()->nbody)
     ThrowInvalid(id() + " option main_body", "must be a body id in [0, " +
                                                  std::to_string(model()->nbody) + ") (got " +
@@ -133,6 +133,8 @@ StepResult Ant::StepTask(const Eigen::VectorXd& action) {
   return result;
 }
 
-void RegisterAnt() { RegisterMujocoVersions<Ant, AntOptions>("Ant", 1000, 6000.0); }
+void RegisterAnt() {
+  RegisterMujocoVersions<Ant, AntOptions>("Ant", 1000, 6000.0);
+}
 
 }  // namespace mnemo::envs

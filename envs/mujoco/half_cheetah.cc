@@ -1,9 +1,9 @@
 #include "envs/mujoco/half_cheetah.h"
-#include "envs/builtin_envs.h"
 
 #include <limits>
 
 #include "core/errors.h"
+#include "envs/builtin_envs.h"
 #include "envs/mujoco/register_versions.h"
 
 namespace mnemo::envs {
@@ -65,6 +65,8 @@ StepResult HalfCheetah::StepTask(const Eigen::VectorXd& action) {
   return result;
 }
 
-void RegisterHalfCheetah() { RegisterMujocoVersions<HalfCheetah, HalfCheetahOptions>("HalfCheetah", 1000, 4800.0); }
+void RegisterHalfCheetah() {
+  RegisterMujocoVersions<HalfCheetah, HalfCheetahOptions>("HalfCheetah", 1000, 4800.0);
+}
 
 }  // namespace mnemo::envs

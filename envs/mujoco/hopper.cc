@@ -1,7 +1,7 @@
 #include "envs/mujoco/hopper.h"
-#include "envs/builtin_envs.h"
 
 #include "core/errors.h"
+#include "envs/builtin_envs.h"
 #include "envs/mujoco/register_versions.h"
 
 namespace mnemo::envs {
@@ -60,6 +60,8 @@ StepResult Hopper::StepTask(const Eigen::VectorXd& action) {
   return StepPlanarWalker(action, options_, [this] { return IsHealthy(); });
 }
 
-void RegisterHopper() { RegisterMujocoVersions<Hopper, HopperOptions>("Hopper", 1000, 3800.0); }
+void RegisterHopper() {
+  RegisterMujocoVersions<Hopper, HopperOptions>("Hopper", 1000, 3800.0);
+}
 
 }  // namespace mnemo::envs

@@ -1,10 +1,10 @@
 #include "envs/mujoco/humanoid.h"
-#include "envs/builtin_envs.h"
 
 #include <algorithm>
 #include <cmath>
 
 #include "core/errors.h"
+#include "envs/builtin_envs.h"
 #include "envs/mujoco/register_versions.h"
 
 namespace mnemo::envs {
@@ -171,6 +171,8 @@ StepResult Humanoid::StepTask(const Eigen::VectorXd& action) {
   return result;
 }
 
-void RegisterHumanoid() { RegisterMujocoVersions<Humanoid, HumanoidOptions>("Humanoid", 1000, std::nullopt); }
+void RegisterHumanoid() {
+  RegisterMujocoVersions<Humanoid, HumanoidOptions>("Humanoid", 1000, std::nullopt);
+}
 
 }  // namespace mnemo::envs

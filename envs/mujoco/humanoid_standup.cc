@@ -1,9 +1,9 @@
 #include "envs/mujoco/humanoid_standup.h"
-#include "envs/builtin_envs.h"
 
 #include <algorithm>
 
 #include "core/errors.h"
+#include "envs/builtin_envs.h"
 #include "envs/mujoco/register_versions.h"
 
 namespace mnemo::envs {
@@ -88,6 +88,9 @@ StepResult HumanoidStandup::StepTask(const Eigen::VectorXd& action) {
   return result;
 }
 
-void RegisterHumanoidStandup() { RegisterMujocoVersions<HumanoidStandup, HumanoidStandupOptions>( "HumanoidStandup", 1000, std::nullopt); }
+void RegisterHumanoidStandup() {
+  RegisterMujocoVersions<HumanoidStandup, HumanoidStandupOptions>("HumanoidStandup", 1000,
+                                                                  std::nullopt);
+}
 
 }  // namespace mnemo::envs

@@ -1,9 +1,9 @@
 #include "envs/mujoco/inverted_double_pendulum.h"
-#include "envs/builtin_envs.h"
 
 #include <limits>
 
 #include "core/errors.h"
+#include "envs/builtin_envs.h"
 #include "envs/mujoco/register_versions.h"
 
 namespace mnemo::envs {
@@ -79,6 +79,9 @@ StepResult InvertedDoublePendulum::StepTask(const Eigen::VectorXd& action) {
   return result;
 }
 
-void RegisterInvertedDoublePendulum() { RegisterMujocoVersions<InvertedDoublePendulum, InvertedDoublePendulumOptions>( "InvertedDoublePendulum", 1000, 9100.0); }
+void RegisterInvertedDoublePendulum() {
+  RegisterMujocoVersions<InvertedDoublePendulum, InvertedDoublePendulumOptions>(
+      "InvertedDoublePendulum", 1000, 9100.0);
+}
 
 }  // namespace mnemo::envs

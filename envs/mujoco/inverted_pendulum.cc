@@ -1,10 +1,10 @@
 #include "envs/mujoco/inverted_pendulum.h"
-#include "envs/builtin_envs.h"
 
 #include <cmath>
 #include <limits>
 
 #include "core/errors.h"
+#include "envs/builtin_envs.h"
 #include "envs/mujoco/register_versions.h"
 
 namespace mnemo::envs {
@@ -53,6 +53,9 @@ StepResult InvertedPendulum::StepTask(const Eigen::VectorXd& action) {
   return result;
 }
 
-void RegisterInvertedPendulum() { RegisterMujocoVersions<InvertedPendulum, InvertedPendulumOptions>( "InvertedPendulum", 1000, 950.0); }
+void RegisterInvertedPendulum() {
+  RegisterMujocoVersions<InvertedPendulum, InvertedPendulumOptions>("InvertedPendulum", 1000,
+                                                                    950.0);
+}
 
 }  // namespace mnemo::envs

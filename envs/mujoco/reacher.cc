@@ -1,10 +1,10 @@
 #include "envs/mujoco/reacher.h"
-#include "envs/builtin_envs.h"
 
 #include <cmath>
 #include <limits>
 
 #include "core/errors.h"
+#include "envs/builtin_envs.h"
 #include "envs/mujoco/register_versions.h"
 
 namespace mnemo::envs {
@@ -92,6 +92,8 @@ StepResult Reacher::StepTask(const Eigen::VectorXd& action) {
   return result;
 }
 
-void RegisterReacher() { RegisterMujocoVersions<Reacher, ReacherOptions>("Reacher", 50, -3.75); }
+void RegisterReacher() {
+  RegisterMujocoVersions<Reacher, ReacherOptions>("Reacher", 50, -3.75);
+}
 
 }  // namespace mnemo::envs

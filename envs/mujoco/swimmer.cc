@@ -1,10 +1,10 @@
 #include "envs/mujoco/swimmer.h"
-#include "envs/builtin_envs.h"
 
 #include <cmath>
 #include <limits>
 
 #include "core/errors.h"
+#include "envs/builtin_envs.h"
 #include "envs/mujoco/register_versions.h"
 
 namespace mnemo::envs {
@@ -71,6 +71,8 @@ StepResult Swimmer::StepTask(const Eigen::VectorXd& action) {
   return result;
 }
 
-void RegisterSwimmer() { RegisterMujocoVersions<Swimmer, SwimmerOptions>("Swimmer", 1000, 360.0); }
+void RegisterSwimmer() {
+  RegisterMujocoVersions<Swimmer, SwimmerOptions>("Swimmer", 1000, 360.0);
+}
 
 }  // namespace mnemo::envs

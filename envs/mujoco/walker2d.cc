@@ -1,9 +1,9 @@
 #include "envs/mujoco/walker2d.h"
-#include "envs/builtin_envs.h"
 
 #include <limits>
 
 #include "core/errors.h"
+#include "envs/builtin_envs.h"
 #include "envs/mujoco/register_versions.h"
 
 namespace mnemo::envs {
@@ -69,6 +69,8 @@ StepResult Walker2d::StepTask(const Eigen::VectorXd& action) {
   return result;
 }
 
-void RegisterWalker2d() { RegisterMujocoVersions<Walker2d, Walker2dOptions>("Walker2d", 1000, std::nullopt); }
+void RegisterWalker2d() {
+  RegisterMujocoVersions<Walker2d, Walker2dOptions>("Walker2d", 1000, std::nullopt);
+}
 
 }  // namespace mnemo::envs

@@ -109,8 +109,8 @@ void RunningMeanStd::Load(std::istream& in, const std::string& name) {
   for (int j = 0; j < dim(); ++j) {
     var(j) = ReadFinite(in, name, "var[" + std::to_string(j) + "]");
     if (var(j) < 0.0)
-      ThrowInvalid(name,
-                   "var[" + std::to_string(j) + "] must be >= 0 (got " + FormatNumber(var(j)) + ")");
+      ThrowInvalid(
+          name, "var[" + std::to_string(j) + "] must be >= 0 (got " + FormatNumber(var(j)) + ")");
   }
   ExpectKeyword(in, name, "end");
   // Only now that everything parsed: the statistics change all at once or not at all.

@@ -21,10 +21,9 @@
 #include "cli/oracle/command.h"
 #include "cli/oracle/json_io.h"
 #include "cli/oracle/ops.h"
-#include "reference/categorical_fusion.h"
 #include "core/errors.h"
 #include "core/rng.h"
-#include "tests/support/testing.h"
+#include "reference/categorical_fusion.h"
 #include "reference/gaussian_barycenter.h"
 #include "reference/gaussian_kl.h"
 #include "reference/gaussian_prox.h"
@@ -35,6 +34,7 @@
 #include "reference/retrieval.h"
 #include "reference/sinkhorn.h"
 #include "reference/state_similarity.h"
+#include "tests/support/testing.h"
 
 namespace mnemo::oracle {
 namespace {

@@ -326,8 +326,8 @@ inline bool MakeCharDevice(const std::string& path, unsigned major, unsigned min
 }  // namespace mnemo::clitest
 
 // Skips (locally) or fails (CI, MNEMO_NO_SKIP=1) a test when the mnemo binary has not been built.
-#define MNEMO_REQUIRE_MNEMO_BINARY()                                                \
-  do {                                                                              \
-    if (!std::filesystem::exists(::mnemo::clitest::MnemoBinary()))                  \
+#define MNEMO_REQUIRE_MNEMO_BINARY()                                                   \
+  do {                                                                                 \
+    if (!std::filesystem::exists(::mnemo::clitest::MnemoBinary()))                     \
       MNEMO_SKIP_OR_FAIL("the mnemo binary is missing: build the mnemo target first"); \
   } while (false)

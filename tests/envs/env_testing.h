@@ -12,9 +12,9 @@
 #include <vector>
 
 #include "core/errors.h"
+#include "core/rng.h"
 #include "envs/mujoco/mujoco_env.h"
 #include "envs/registry.h"
-#include "core/rng.h"
 
 namespace mnemo::envs::testing {
 

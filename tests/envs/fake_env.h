@@ -12,9 +12,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "envs/env.h"
 #include "core/errors.h"
 #include "core/rng.h"
+#include "envs/env.h"
 
 namespace mnemo::envs::testing {
 

@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "envs/mujoco/mujoco_env.h"
 #include "core/rng.h"
+#include "envs/mujoco/mujoco_env.h"
 #include "tests/envs/env_testing.h"
 
 namespace mnemo::envs::testing {

@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "core/errors.h"
-#include "envs/registry.h"
 #include "core/rng.h"
+#include "envs/registry.h"
 #include "envs/wrappers/record_episode_statistics.h"
 #include "envs/wrappers/time_limit.h"
 #include "tests/envs/env_testing.h"

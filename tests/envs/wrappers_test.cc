@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "core/errors.h"
-#include "envs/registry.h"
 #include "core/rng.h"
+#include "envs/registry.h"
 #include "envs/wrappers/clip_action.h"
 #include "envs/wrappers/normalize_observation.h"
 #include "envs/wrappers/normalize_reward.h"
@@ -28,9 +28,7 @@ namespace {
 
 using testing::FakeEnv;
 
-Eigen::VectorXd UniformVector(Rng& rng,
-                              const Eigen::VectorXd& low,
-                              const Eigen::VectorXd& high) {
+Eigen::VectorXd UniformVector(Rng& rng, const Eigen::VectorXd& low, const Eigen::VectorXd& high) {
   Eigen::VectorXd x(low.size());
   for (Eigen::Index i = 0; i < x.size(); ++i) x(i) = rng.Uniform(low(i), high(i));
   return x;

@@ -6,6 +6,8 @@
 
 namespace mnemo::link_probe {
 
-std::size_t CountRegisteredEnvs() { return envs::RegisteredEnvs().size(); }
+std::size_t CountRegisteredEnvs() {
+  return envs::RegisteredEnvs().size();
+}
 
 }  // namespace mnemo::link_probe

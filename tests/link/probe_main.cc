@@ -21,7 +21,8 @@ int main() {
   // 4 classic ids.
   const std::size_t expected = 10 * 2 + 4 + 4;
   if (specs.size() < expected) {
-    std::fprintf(stderr, "only %zu ids registered, expected at least %zu\n", specs.size(), expected);
+    std::fprintf(stderr, "only %zu ids registered, expected at least %zu\n", specs.size(),
+                 expected);
     return 1;
   }
 #ifdef MNEMO_PROBE_THROUGH_LIBRARY

@@ -200,8 +200,8 @@ TEST(SinkhornPot, PlanAndTransportCostMatchPot) {
       ASSERT_TRUE(ours.converged) << ours.message;
       for (const PotSolution& sol : ref[k]) {
         SCOPED_TRACE(::testing::Message() << "n=" << inst.a.size() << " m=" << inst.b.size()
-                                        << " eps=" << inst.reg << " ours=" << ToString(domain)
-                                        << " pot=" << sol.method << " niter=" << sol.niter);
+                                          << " eps=" << inst.reg << " ours=" << ToString(domain)
+                                          << " pot=" << sol.method << " niter=" << sol.niter);
         ASSERT_LT(sol.niter, 1000000 - 1) << "POT did not converge";
         EXPECT_LE((ours.plan - sol.plan).lpNorm<Eigen::Infinity>(), 1e-9);
         EXPECT_NEAR(ours.transport_cost, sol.cost, 1e-9);

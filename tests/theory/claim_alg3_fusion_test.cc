@@ -14,9 +14,9 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/rng.h"
 #include "reference/categorical_fusion.h"
 #include "reference/gaussian_sample_fusion.h"
-#include "core/rng.h"
 #include "reference/sinkhorn.h"
 #include "theory/audit.h"
 
