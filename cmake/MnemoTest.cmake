@@ -1,8 +1,8 @@
-# mnemo_test(NAME SOURCES a.cc [b.cc ...] LABELS layer [slow] [LINKS targets...] [ENV K=V...]
+# mnemo_test(NAME SOURCES a.cc [b.cc ...] LABELS layer|layer-slow [LINKS targets...] [ENV K=V...]
 #            [TIMEOUT seconds])
 # One GoogleTest executable (a whole layer's tests), its tests discovered into ctest with the given
-# labels. Each test has a ceiling, so that a runaway check fails CI instead of hanging it: 300 s by
-# default, more only for executables labelled `slow`.
+# label. Each test has a ceiling, so that a runaway check fails CI instead of hanging it: 300 s by
+# default, more only for executables labelled `<layer>-slow`.
 function(mnemo_test name)
   cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LABELS;LINKS;ENV" ${ARGN})
   if(NOT ARG_SOURCES)
@@ -14,7 +14,7 @@ function(mnemo_test name)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
-  if(ARG_TIMEOUT GREATER 300 AND NOT "slow" IN_LIST ARG_LABELS)
+  if(ARG_TIMEOUT GREATER 300 AND NOT ARG_LABELS MATCHES "slow")
     message(FATAL_ERROR "mnemo_test(${name}): a timeout over 300 s needs the `slow` label")
   endif()
   add_executable(${name} ${ARG_SOURCES})
@@ -24,10 +24,14 @@ function(mnemo_test name)
     MNEMO_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MNEMO_BINARY_DIR="${PROJECT_BINARY_DIR}")
   # gtest, Eigen and RapidCheck dominate the compile time of a test file: parse them once.
   target_precompile_headers(${name} REUSE_FROM mnemo_test_pch)
-  # gtest_discover_tests passes the properties on through a generated script: a list value (two
-  # labels) must keep its semicolons escaped or only the first label survives.
-  string(REPLACE ";" "\\;" _labels "${ARG_LABELS}")
-  set(_props LABELS "${_labels}" TIMEOUT ${ARG_TIMEOUT})
+  # One label: gtest_discover_tests (CMake 3.25) writes the properties into set_tests_properties
+  # unquoted, so a second label would be read as a property name. ctest -L / -LE take regular
+  # expressions, so a slow layer's label `theory-slow` matches both `-L theory` and `-LE slow`.
+  list(LENGTH ARG_LABELS _n_labels)
+  if(NOT _n_labels EQUAL 1)
+    message(FATAL_ERROR "mnemo_test(${name}): exactly one label (e.g. theory or theory-slow)")
+  endif()
+  set(_props LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT})
   if(ARG_ENV)
     list(APPEND _props ENVIRONMENT "${ARG_ENV}")
   endif()

@@ -1,7 +1,8 @@
 # GoogleTest unit tests, mirroring the source tree: every tests/<layer>/*_test.cc goes into one
 # executable per layer, `tests_<layer>`, labelled with its layer; files named *_slow_test.cc go into
-# `tests_<layer>_slow` instead, labelled `slow` as well. One executable per layer rather than one per
-# file: the link of ~80 executables used to cost more than compiling them.
+# `tests_<layer>_slow` instead, labelled `<layer>-slow` (matched by both `-L <layer>` and
+# `-LE slow`). One executable per layer rather than one per file: the link of ~80 executables used
+# to cost more than compiling them.
 #
 # Skips: a test that cannot run its cross-check (POT missing, the mnemo binary missing) skips with a
 # message in a local run and FAILS when MNEMO_NO_SKIP=1 (CI sets it; tests/support/testing.h).
@@ -30,7 +31,7 @@ function(mnemo_layer_tests layer)
     endif()
   endif()
   if(_slow)
-    mnemo_test(tests_${layer}_slow SOURCES ${_slow} LABELS ${layer} slow LINKS ${_links}
+    mnemo_test(tests_${layer}_slow SOURCES ${_slow} LABELS ${layer}-slow LINKS ${_links}
                ENV ${_env} TIMEOUT 1200)
     if(ARG_DEPENDS)
       add_dependencies(tests_${layer}_slow ${ARG_DEPENDS})
