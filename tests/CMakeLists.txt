@@ -43,6 +43,14 @@ mnemo_layer_tests(toolchain LINKS mnemo::core)
 mnemo_layer_tests(reference LINKS mnemo::reference Ceres::ceres ${MNEMO_NLOPT})
 mnemo_layer_tests(theory LINKS mnemo::theory)
 mnemo_layer_tests(envs LINKS mnemo::envs)
+# The threaded tests (the vector env's pool, the registry's first use) in an executable of their own
+# for the ThreadSanitizer pass (preset `tsan`), so that it builds two test files, not the whole layer.
+if(MNEMO_SANITIZE STREQUAL "thread")
+  mnemo_test(tests_envs_threaded
+             SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/envs/vector_env_test.cc
+                     ${CMAKE_CURRENT_SOURCE_DIR}/envs/registry_test.cc
+             LABELS envs LINKS mnemo::envs)
+endif()
 # Executables that link mnemo::envs only through another library see every id.
 add_subdirectory(link)
 # The CLI tests run the real `mnemo` binary: build it first.
