@@ -6,7 +6,29 @@
 // through another library, sees every id. Each task's .cc defines its Register<Task>() below.
 #pragma once
 
+#include <mutex>
+
 namespace mnemo::envs {
+
+// The registry's (and the heuristic table's) storage: one Map per instantiation, filled by Fill()
+// before its first use. Fill() registers through the public functions, which call back here: the
+// recursive mutex lets that thread through and the state says the filling is under way, so nothing
+// is registered twice; another thread arriving meanwhile waits for the table to be complete.
+// Lookups after that are plain reads; registering further entries must not race with lookups
+// (register from one thread, before any env is made concurrently).
+template <class Map, void (*Fill)()>
+Map& TableFilledOnce() {
+  static Map table;  // function-local: safe from static initialisation order
+  static std::recursive_mutex mutex;
+  static enum { kNotStarted, kInProgress, kDone } state = kNotStarted;
+  std::lock_guard lock(mutex);
+  if (state == kNotStarted) {
+    state = kInProgress;
+    Fill();
+    state = kDone;
+  }
+  return table;
+}
 
 // Called by the registries (registry.cc, heuristic.cc), once; not for user code.
 void RegisterBuiltinEnvs();

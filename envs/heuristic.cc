@@ -1,7 +1,6 @@
 #include "envs/heuristic.h"
 
 #include <map>
-#include <mutex>
 #include <stdexcept>
 
 #include "core/errors.h"
@@ -10,18 +9,8 @@
 namespace mnemo::envs {
 namespace {
 
-// Filled with the built-in controllers before its first use (see Table() in registry.cc).
 std::map<std::string, HeuristicFactory>& Table() {
-  static std::map<std::string, HeuristicFactory> table;
-  static std::recursive_mutex mutex;
-  static enum { kNotStarted, kInProgress, kDone } builtins = kNotStarted;
-  std::lock_guard lock(mutex);
-  if (builtins == kNotStarted) {
-    builtins = kInProgress;
-    RegisterBuiltinHeuristics();
-    builtins = kDone;
-  }
-  return table;
+  return TableFilledOnce<std::map<std::string, HeuristicFactory>, RegisterBuiltinHeuristics>();
 }
 
 }  // namespace

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <map>
-#include <mutex>
 
 #include "core/errors.h"
 #include "envs/builtin_envs.h"
@@ -11,20 +10,8 @@
 namespace mnemo::envs {
 namespace {
 
-// The table, filled with the built-in tasks before its first use. RegisterBuiltinEnvs() calls
-// RegisterEnv, which calls Table() again: the recursive mutex lets that thread through, and the
-// state says the built-ins are under way, so they are not registered twice. Other threads wait.
 std::map<std::string, EnvSpec>& Table() {
-  static std::map<std::string, EnvSpec> table;  // function-local: safe from static init order
-  static std::recursive_mutex mutex;
-  static enum { kNotStarted, kInProgress, kDone } builtins = kNotStarted;
-  std::lock_guard lock(mutex);
-  if (builtins == kNotStarted) {
-    builtins = kInProgress;
-    RegisterBuiltinEnvs();
-    builtins = kDone;
-  }
-  return table;
+  return TableFilledOnce<std::map<std::string, EnvSpec>, RegisterBuiltinEnvs>();
 }
 
 }  // namespace

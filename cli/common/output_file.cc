@@ -168,9 +168,22 @@ int StandardOutputError() {
 }  // namespace
 
 void UseCheckedStandardOutput() {
-  static OutputFile::Buffer buffer(STDOUT_FILENO);
-  g_stdout_buffer = &buffer;
-  std::cout.rdbuf(&buffer);
+  // std::cout outlives every function-local static (the iostreams' own ios_base::Init is destroyed
+  // last and flushes std::cout), so the buffer must hand std::cout its original streambuf back
+  // before it is destroyed; a dangling rdbuf crashed at exit (found by the ASan pass).
+  struct CheckedStdout {
+    OutputFile::Buffer buffer{STDOUT_FILENO};
+    std::streambuf* original = nullptr;
+    ~CheckedStdout() {
+      std::cout.flush();
+      std::cout.rdbuf(original);
+      g_stdout_buffer = nullptr;
+    }
+  };
+  static CheckedStdout checked;
+  if (g_stdout_buffer == &checked.buffer) return;  // already in place
+  g_stdout_buffer = &checked.buffer;
+  checked.original = std::cout.rdbuf(&checked.buffer);
 }
 
 std::optional<FileId> IdentifyFile(const std::string& path) {
