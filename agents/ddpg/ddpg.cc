@@ -202,26 +202,9 @@ double DDPG::ComputeActorGradient(const Eigen::Ref<const Eigen::MatrixXf>& state
     ThrowInvalid("ddpg.states", "shape " + std::to_string(states.rows()) + "x" +
                                     std::to_string(states.cols()) + ", expected " +
                                     std::to_string(obs_dim_) + "xB, B >= 1");
-  const Eigen::Index b = states.cols();
-  EnsureBatch(b);
-  const int act = action_dim();
-  // μ_θ(s) and Q(s, μ(s)).
-  mu_ = actor_.Forward(states);
-  actor_in_.topRows(obs_dim_) = states;
-  actor_in_.bottomRows(act) = mu_;
-  const double actor_loss = -qf1_.Forward(actor_in_).cast<double>().mean();  // L = −mean Q
-  // g_i = ∂Q/∂a at (s_i, μ(s_i)) (eq. 8), critic parameters untouched.
-  qf1_.Backward(ones_, nn::ParamGrad::kSkip, /*want_input_grad=*/true);
-  action_grad_ = qf1_.input_grad().bottomRows(act);
-  // The Mnemo-G seam.
-  if (transform != nullptr) {
-    CriticProbe probe(qf1_, actor_in_, ones_, obs_dim_);
-    transform->Apply(states, mu_, action_grad_, probe, num_actor_updates_);
-  }
-  // dL/da_i = −g_i / B through the actor.
-  action_grad_ *= -1.0f / static_cast<float>(b);
-  actor_.Backward(action_grad_, nn::ParamGrad::kOverwrite);
-  return actor_loss;
+  EnsureBatch(states.cols());
+  return DeterministicPolicyGradient(actor_, qf1_, states, actor_in_, mu_, action_grad_, ones_,
+                                     transform, num_actor_updates_);
 }
 
 double DDPG::UpdateActor(const Eigen::Ref<const Eigen::MatrixXf>& states,
@@ -235,9 +218,7 @@ double DDPG::UpdateActor(const Eigen::Ref<const Eigen::MatrixXf>& states,
 void DDPG::Act(const Eigen::Ref<const Eigen::VectorXd>& obs, Eigen::Ref<Eigen::VectorXd> action) {
   RequireSize(obs.size(), obs_dim_, "ddpg.act.obs");
   RequireSize(action.size(), action_dim(), "ddpg.act.action");
-  obs_one_.col(0) = obs.cast<float>();
-  act_one_ = actor_.Forward(obs_one_).col(0);
-  action = act_one_.cast<double>();
+  ActDeterministic(actor_, obs, obs_one_, act_one_, action);
 }
 
 void DDPG::Explore(const Eigen::Ref<const Eigen::VectorXd>& obs,

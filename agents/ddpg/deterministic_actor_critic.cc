@@ -96,4 +96,45 @@ void CriticProbe::Evaluate(const Eigen::Ref<const Eigen::MatrixXf>& actions,
   dq_da = critic_.input_grad().bottomRows(act);
 }
 
+double DeterministicPolicyGradient(nn::Mlp& actor,
+                                   nn::Mlp& critic,
+                                   const Eigen::Ref<const Eigen::MatrixXf>& states,
+                                   Eigen::MatrixXf& critic_in,
+                                   Eigen::MatrixXf& mu,
+                                   Eigen::MatrixXf& action_grad,
+                                   const Eigen::MatrixXf& ones,
+                                   ActionGradientTransform* transform,
+                                   std::int64_t actor_update_index) {
+  const Eigen::Index obs_dim = states.rows(), b = states.cols();
+  const Eigen::Index act = mu.rows();
+  // μ_θ(s) and Q(s, μ(s)).
+  mu = actor.Forward(states);
+  critic_in.topRows(obs_dim) = states;
+  critic_in.bottomRows(act) = mu;
+  const double actor_loss = -critic.Forward(critic_in).cast<double>().mean();  // L = −mean Q
+  // g_i = ∂Q/∂a at (s_i, μ(s_i)) (eq. 8): backpropagate dy = 1 to the critic's input, critic
+  // parameters untouched (the critic is not trained by the actor loss).
+  critic.Backward(ones, nn::ParamGrad::kSkip, /*want_input_grad=*/true);
+  action_grad = critic.input_grad().bottomRows(act);
+  // The Mnemo-G seam: the transform may replace g (and may query the critic elsewhere).
+  if (transform != nullptr) {
+    CriticProbe probe(critic, critic_in, ones, static_cast<int>(obs_dim));
+    transform->Apply(states, mu, action_grad, probe, actor_update_index);
+  }
+  // dL/da_i = −g_i / B, backpropagated through the actor into dL/dθ.
+  action_grad *= -1.0f / static_cast<float>(b);
+  actor.Backward(action_grad, nn::ParamGrad::kOverwrite);
+  return actor_loss;
+}
+
+void ActDeterministic(nn::Mlp& actor,
+                      const Eigen::Ref<const Eigen::VectorXd>& obs,
+                      Eigen::MatrixXf& obs_one,
+                      Eigen::VectorXf& act_one,
+                      Eigen::Ref<Eigen::VectorXd> action) {
+  obs_one.col(0) = obs.cast<float>();
+  act_one = actor.Forward(obs_one).col(0);
+  action = act_one.cast<double>();
+}
+
 }  // namespace mnemo::agents

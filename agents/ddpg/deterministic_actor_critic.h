@@ -98,4 +98,26 @@ class ActionGradientTransform {
                      std::int64_t actor_update_index) = 0;
 };
 
+// The actor step shared by DDPG and TD3 (eq. 8 with the Mnemo-G seam above), into actor.grads():
+//   a_i = μ_θ(s_i);  L = −(1/B) Σ_i Q(s_i, a_i);  g_i = ∂Q/∂a at (s_i, a_i)  (critic untouched);
+//   g ← transform(g) when there is one;  dL/dθ = backprop of −g_i / B through the actor.
+// `critic_in` ((obs + act) × B), `mu` and `action_grad` (act × B) and `ones` (1 × B) are the
+// caller's workspaces, already sized for B = states.cols(). Returns L. Does not allocate.
+double DeterministicPolicyGradient(nn::Mlp& actor,
+                                   nn::Mlp& critic,
+                                   const Eigen::Ref<const Eigen::MatrixXf>& states,
+                                   Eigen::MatrixXf& critic_in,
+                                   Eigen::MatrixXf& mu,
+                                   Eigen::MatrixXf& action_grad,
+                                   const Eigen::MatrixXf& ones,
+                                   ActionGradientTransform* transform,
+                                   std::int64_t actor_update_index);
+
+// a = μ_θ(obs) for one observation, through the caller's obs × 1 / act workspaces.
+void ActDeterministic(nn::Mlp& actor,
+                      const Eigen::Ref<const Eigen::VectorXd>& obs,
+                      Eigen::MatrixXf& obs_one,
+                      Eigen::VectorXf& act_one,
+                      Eigen::Ref<Eigen::VectorXd> action);
+
 }  // namespace mnemo::agents

@@ -245,27 +245,9 @@ double TD3::ComputeActorGradient(const Eigen::Ref<const Eigen::MatrixXf>& states
     ThrowInvalid("td3.states", "shape " + std::to_string(states.rows()) + "x" +
                                    std::to_string(states.cols()) + ", expected " +
                                    std::to_string(obs_dim_) + "xB, B >= 1");
-  const Eigen::Index b = states.cols();
-  EnsureBatch(b);
-  const int act = action_dim();
-  // μ_θ(s) and Q1(s, μ(s)).
-  mu_ = actor_.Forward(states);
-  actor_in_.topRows(obs_dim_) = states;
-  actor_in_.bottomRows(act) = mu_;
-  const double actor_loss = -qf1_.Forward(actor_in_).cast<double>().mean();  // L = −mean Q1
-  // g_i = ∂Q1/∂a at (s_i, μ(s_i)) (eq. 8): backpropagate dy = 1 to the critic's input, critic
-  // parameters untouched (the critic is not trained by the actor loss).
-  qf1_.Backward(ones_, nn::ParamGrad::kSkip, /*want_input_grad=*/true);
-  action_grad_ = qf1_.input_grad().bottomRows(act);
-  // The Mnemo-G seam: the transform may replace g (and may query Q1 elsewhere).
-  if (transform != nullptr) {
-    CriticProbe probe(qf1_, actor_in_, ones_, obs_dim_);
-    transform->Apply(states, mu_, action_grad_, probe, num_actor_updates_);
-  }
-  // dL/da_i = −g_i / B, backpropagated through the actor into dL/dθ.
-  action_grad_ *= -1.0f / static_cast<float>(b);
-  actor_.Backward(action_grad_, nn::ParamGrad::kOverwrite);
-  return actor_loss;
+  EnsureBatch(states.cols());
+  return DeterministicPolicyGradient(actor_, qf1_, states, actor_in_, mu_, action_grad_, ones_,
+                                     transform, num_actor_updates_);
 }
 
 double TD3::UpdateActor(const Eigen::Ref<const Eigen::MatrixXf>& states,
@@ -279,9 +261,7 @@ double TD3::UpdateActor(const Eigen::Ref<const Eigen::MatrixXf>& states,
 void TD3::Act(const Eigen::Ref<const Eigen::VectorXd>& obs, Eigen::Ref<Eigen::VectorXd> action) {
   RequireSize(obs.size(), obs_dim_, "td3.act.obs");
   RequireSize(action.size(), action_dim(), "td3.act.action");
-  obs_one_.col(0) = obs.cast<float>();
-  act_one_ = actor_.Forward(obs_one_).col(0);
-  action = act_one_.cast<double>();
+  ActDeterministic(actor_, obs, obs_one_, act_one_, action);
 }
 
 void TD3::Explore(const Eigen::Ref<const Eigen::VectorXd>& obs,

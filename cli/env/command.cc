@@ -17,6 +17,7 @@
 #include "cli/common/args.h"
 #include "cli/common/output_file.h"
 #include "core/errors.h"
+#include "core/float32.h"
 #include "core/rng.h"
 #include "envs/heuristic.h"
 #include "envs/mujoco/mujoco_env.h"
@@ -218,7 +219,7 @@ void Rollout(const RolloutArgs& args) {
       a(0) = static_cast<double>(policy_rng.Below(static_cast<std::uint64_t>(act.n())));
     } else {
       for (int i = 0; i < act.dim(); ++i)
-        a(i) = static_cast<float>(policy_rng.Uniform(act.low()(i), act.high()(i)));
+        a(i) = RoundToFloat32(policy_rng.Uniform(act.low()(i), act.high()(i)));  // float32 sample
     }
     return a;
   };
