@@ -16,6 +16,7 @@ option(MNEMO_BUILD_BENCHMARKS "Build the Google Benchmark suites" ON)
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(MnemoWarnings)
 include(MnemoSanitizers)
+include(MnemoUnity)
 include(MnemoDependencies)
 
 if(MNEMO_BUILD_TESTS)

@@ -5,5 +5,18 @@ file(GLOB_RECURSE _mnemo_agents_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE
 add_library(mnemo_agents STATIC ${_mnemo_agents_sources})
 add_library(mnemo::agents ALIAS mnemo_agents)
 target_include_directories(mnemo_agents PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(mnemo_agents PUBLIC mnemo::core mnemo::reference mnemo::envs Eigen3::Eigen)
+target_link_libraries(mnemo_agents PUBLIC mnemo::core mnemo::reference mnemo::envs Eigen3::Eigen
+                      yaml-cpp Boost::headers)
 set_target_properties(mnemo_agents PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The per-task presets (agents/train/presets/*.yaml), found by PresetsDir() after
+# $MNEMO_PRESETS_DIR: the installed copy <prefix>/share/mnemo/presets (relative to the running
+# executable, as envs/ finds the MuJoCo assets), then the source tree (compiled in).
+include(GNUInstallDirs)
+set(_mnemo_presets_install_dir ${CMAKE_INSTALL_DATADIR}/mnemo/presets)
+file(RELATIVE_PATH _mnemo_presets_from_bin ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}
+     ${CMAKE_INSTALL_PREFIX}/${_mnemo_presets_install_dir})
+target_compile_definitions(mnemo_agents PRIVATE
+  MNEMO_PRESETS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/train/presets"
+  MNEMO_PRESETS_FROM_BIN="${_mnemo_presets_from_bin}")
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/train/presets/
+        DESTINATION ${_mnemo_presets_install_dir} FILES_MATCHING PATTERN "*.yaml")

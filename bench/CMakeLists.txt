@@ -11,3 +11,17 @@ foreach(_src IN LISTS _benches)
     target_link_libraries(${_name} PRIVATE mnemo::reference benchmark::benchmark benchmark::benchmark_main)
   endif()
 endforeach()
+
+# Optional: nn_bench with Eigen's products handed to OpenBLAS (EIGEN_USE_BLAS), to compare Eigen's
+# own GEMM with OpenBLAS's at the TD3 update's shapes. Needs libopenblas (Debian libopenblas-dev);
+# skipped when it is absent. agents/nn itself never uses BLAS.
+find_library(MNEMO_OPENBLAS_LIBRARY NAMES openblas)
+if(MNEMO_OPENBLAS_LIBRARY)
+  add_executable(nn_bench_eigen_blas nn_bench.cc)
+  target_compile_definitions(nn_bench_eigen_blas PRIVATE EIGEN_USE_BLAS MNEMO_BENCH_OPENBLAS)
+  target_link_libraries(nn_bench_eigen_blas PRIVATE mnemo::agents benchmark::benchmark
+                                                    benchmark::benchmark_main ${MNEMO_OPENBLAS_LIBRARY})
+  message(STATUS "nn_bench_eigen_blas: Eigen products through ${MNEMO_OPENBLAS_LIBRARY}")
+else()
+  message(STATUS "libopenblas not found: nn_bench_eigen_blas skipped (Debian: libopenblas-dev)")
+endif()

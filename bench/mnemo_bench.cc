@@ -7,17 +7,36 @@
 // minibatch states, where ‖q‖² + ‖k‖² − 2 qᵀk cancels and phase 2 matters). Counters: `cand`
 // = mean items rescored per query (phase 2), `allocs` = heap allocations per call after warm-up
 // (malloc is counted in this executable; must be 0).
+//
+// TD3MnemoG/M:…/preset:… — what Mnemo-G (agents/mnemo/mnemo_g.h) adds to a whole TD3 update at
+// Hopper sizes (obs 11, act 3, actor and critics 256-256, batch 256, CleanRL's TD3 settings: the
+// same agent as td3_bench's TD3Update/hidden:256). Two identical agents, one plain and one with a
+// MnemoG transform whose memory is full (M = 10³, 10⁴, 10⁵; warmed up by real updates storing the
+// minibatch pairs), run policy_frequency = 2 updates each, alternately in every iteration, so a
+// load that drifts during the run hits both alike. Counters: `td3_us` and `mnemo_us` = mean wall
+// time of ONE update (the delayed actor step averaged in, as TD3Update reports it), `overhead` =
+// mnemo_us / td3_us − 1 (Mnemo-G's share of a TD3 step; an environment step only adds to the
+// denominator); `td3_cpu_us`, `mnemo_cpu_us`, `overhead_cpu` = the same in this thread's CPU time
+// (what the wall time is on an idle machine; robust when other jobs share the cores), `allocs` =
+// heap allocations per Mnemo-G update pair after warm-up (must be 0). preset 0 =
+// MnemoGOptions::Default() with M replaced (its own M is 512), 1 = LiteralAlg2() with M replaced
+// (mixed κ, softmax over ALL items, eq. 12's second critic evaluation).
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
 #include <atomic>
+#include <chrono>
 #include <cstddef>
 #include <cstdlib>
+#include <ctime>
 #include <string>
 
+#include "agents/buffers/replay_buffer.h"
 #include "agents/mnemo/batched_fusion.h"
 #include "agents/mnemo/batched_retrieval.h"
 #include "agents/mnemo/gradient_memory.h"
+#include "agents/mnemo/mnemo_g.h"
+#include "agents/td3/td3.h"
 #include "core/rng.h"
 #include "reference/retrieval.h"
 
@@ -194,12 +213,102 @@ void BM_GateFusePerturb(benchmark::State& state) {
   state.counters["allocs"] = static_cast<double>(g_allocations.load());
 }
 
+// This thread's CPU time: unlike wall time, not inflated when other processes preempt it.
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Args: M (memory capacity), preset (0 Default, 1 LiteralAlg2).
+void BM_TD3MnemoG(benchmark::State& state) {
+  using mnemo::agents::MnemoG;
+  using mnemo::agents::MnemoGOptions;
+  using mnemo::agents::ReplayBatch;
+  using mnemo::agents::ReplayBuffer;
+  using mnemo::agents::TD3;
+  using mnemo::agents::TD3Options;
+  constexpr int kObs = 11, kAct = 3;
+  TD3Options o = TD3Options::CleanRLDefaults();  // 256-256, batch 256 (TD3Update/hidden:256)
+  const Eigen::VectorXd low = Eigen::VectorXd::Constant(kAct, -1.0), high = -low;
+  Rng init_plain(1), init_mnemo(1), rng_plain(2), rng_mnemo(2), data(3);
+  TD3 plain(kObs, low, high, o, init_plain);
+  TD3 with_memory(kObs, low, high, o, init_mnemo);
+  MnemoGOptions mo = state.range(1) == 0 ? MnemoGOptions::Default() : MnemoGOptions::LiteralAlg2();
+  mo.memory.capacity = static_cast<std::size_t>(state.range(0));
+  mo.perturbation.t_max = 1e9;  // the literal preset's actor-update clock never runs out here
+  MnemoG mnemo(kObs, kAct, o.batch_size, mo);
+  ReplayBuffer rb(kObs, kAct, 10'000);
+  for (int k = 0; k < 10'000; ++k) {
+    const Eigen::VectorXd obs = Eigen::VectorXd::NullaryExpr(kObs, [&] { return data.Normal(); });
+    const Eigen::VectorXd act =
+        Eigen::VectorXd::NullaryExpr(kAct, [&] { return data.Uniform(-1.0, 1.0); });
+    const Eigen::VectorXd next = Eigen::VectorXd::NullaryExpr(kObs, [&] { return data.Normal(); });
+    rb.Add(obs, act, data.Normal(), next, data.Uniform01() < 0.01);
+  }
+  ReplayBatch batch(kObs, kAct, o.batch_size);
+  // Warm up until the memory is full. Every iteration samples a fresh minibatch (outside the
+  // timed part; both agents get the same one): with TD3Update's one fixed minibatch the memory
+  // would fill with copies of its states, which is not the retrieval a run sees.
+  for (int k = 0; k < 4 || mnemo.memory().size() < mnemo.memory().capacity(); ++k) {
+    rb.Sample(data, batch);
+    plain.Update(batch, rng_plain);
+    with_memory.Update(batch, rng_mnemo, &mnemo);
+  }
+  double plain_s = 0.0, mnemo_s = 0.0, plain_cpu = 0.0, mnemo_cpu = 0.0;
+  long pairs = 0;
+  g_allocations = 0;
+  for (auto _ : state) {
+    rb.Sample(data, batch);
+    const double cpu_start = ThreadCpuSeconds();
+    auto start = std::chrono::steady_clock::now();
+    for (int k = 0; k < o.policy_frequency; ++k)
+      benchmark::DoNotOptimize(plain.Update(batch, rng_plain));
+    auto mid = std::chrono::steady_clock::now();
+    const double cpu_mid = ThreadCpuSeconds();
+    g_counting = true;
+    for (int k = 0; k < o.policy_frequency; ++k)
+      benchmark::DoNotOptimize(with_memory.Update(batch, rng_mnemo, &mnemo));
+    g_counting = false;
+    auto end = std::chrono::steady_clock::now();
+    const double cpu_end = ThreadCpuSeconds();
+    benchmark::ClobberMemory();
+    plain_cpu += cpu_mid - cpu_start;
+    mnemo_cpu += cpu_end - cpu_mid;
+    plain_s += std::chrono::duration<double>(mid - start).count();
+    mnemo_s += std::chrono::duration<double>(end - mid).count();
+    ++pairs;
+  }
+  const double updates = static_cast<double>(pairs) * o.policy_frequency;
+  state.counters["td3_us"] = 1e6 * plain_s / updates;
+  state.counters["mnemo_us"] = 1e6 * mnemo_s / updates;
+  state.counters["overhead"] = mnemo_s / plain_s - 1.0;
+  state.counters["td3_cpu_us"] = 1e6 * plain_cpu / updates;
+  state.counters["mnemo_cpu_us"] = 1e6 * mnemo_cpu / updates;
+  state.counters["overhead_cpu"] = mnemo_cpu / plain_cpu - 1.0;
+  state.counters["allocs"] = static_cast<double>(g_allocations.load()) / static_cast<double>(pairs);
+  state.counters["mem"] = static_cast<double>(mnemo.memory().size());
+  state.counters["beta"] = mnemo.last_stats().mean_beta;
+  state.SetLabel(state.range(1) == 0 ? "default" : "literal_alg2");
+}
+BENCHMARK(BM_TD3MnemoG)
+    ->Name("TD3MnemoG")
+    ->ArgNames({"M", "preset"})
+    ->Args({512, 0})
+    ->Args({1000, 0})
+    ->Args({10000, 0})
+    ->Args({100000, 0})
+    ->Args({512, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+
 void RetrievalArgs(benchmark::internal::Benchmark* b) {
   b->ArgNames({"M", "near", "kernel", "k"});
   for (int near : {0, 1})
     for (long m : {1000L, 10000L, 100000L}) b->Args({m, near, 0, kK});
   for (int kernel : {1, 2}) b->Args({10000L, 1, kernel, kK});
-  b->Args({1000L, 1, 0, 0});  // k = all, the reference's default
+  for (long m : {512L, 1000L}) b->Args({m, 1, 1, kK});  // MnemoGOptions::Default()'s retrieval
+  b->Args({1000L, 1, 0, 0});                            // k = all, the reference's default
 }
 
 BENCHMARK(BM_BatchedRetrieval)->Apply(RetrievalArgs)->Unit(benchmark::kMillisecond);

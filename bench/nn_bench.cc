@@ -9,6 +9,14 @@
 // paths of one shape run next to each other: one run measures every path, interleaved. Paths this
 // CPU cannot run are reported as skipped. For a finer interleaving add
 // --benchmark_repetitions=5 --benchmark_enable_random_interleaving=true.
+//
+// BM_EigenProduct runs the same shapes through Eigen's public product (c.noalias() = op(a) op(b)).
+// The optional target nn_bench_eigen_blas (bench/CMakeLists.txt, when libopenblas is found) is
+// this file compiled with EIGEN_USE_BLAS and linked to OpenBLAS, so that its BM_EigenProduct and
+// BM_EigenGemm* hand the products to OpenBLAS's sgemm (on one thread: openblas_set_num_threads(1);
+// the context names the OpenBLAS kernels, which OPENBLAS_CORETYPE overrides). The nn::Gemm and
+// network benchmarks are the same in both binaries (agents/nn is compiled without EIGEN_USE_BLAS).
+// The 1024×1024×1024 product is the reference for the machine's single-core GEMM throughput.
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
@@ -22,7 +30,23 @@
 #include "agents/nn/mlp.h"
 #include "core/rng.h"
 
+#if defined(MNEMO_BENCH_OPENBLAS)
+extern "C" void openblas_set_num_threads(int num_threads);
+extern "C" int openblas_get_num_threads(void);
+extern "C" char* openblas_get_corename(void);
+extern "C" char* openblas_get_config(void);
+#endif
+
 namespace {
+
+#if defined(MNEMO_BENCH_OPENBLAS)
+#if !defined(EIGEN_USE_BLAS)
+#error "nn_bench_eigen_blas is meant to be compiled with EIGEN_USE_BLAS"
+#endif
+constexpr char kEigenProductLabel[] = "eigen+openblas";
+#else
+constexpr char kEigenProductLabel[] = "eigen";
+#endif
 
 using mnemo::nn::GemmPath;
 using mnemo::nn::Mlp;
@@ -202,9 +226,8 @@ void BM_NnGemm(benchmark::State& state) {
   }
   SetFlops(state, 2.0 * m * n * k);
 }
-void NnGemmShapes(benchmark::internal::Benchmark* b) {
-  b->ArgNames({"m", "n", "k", "ta", "tb", "path"});
-  const std::vector<std::vector<std::int64_t>> shapes = {
+const std::vector<std::vector<std::int64_t>>& UpdateShapes() {
+  static const std::vector<std::vector<std::int64_t>> shapes = {
       {256, 256, 256, 0, 0},     // forward, hidden layer
       {256, 256, 256, 0, 1},     // dW = δ Xᵀ
       {256, 256, 256, 1, 0},     // dX = Wᵀ δ
@@ -220,7 +243,11 @@ void NnGemmShapes(benchmark::internal::Benchmark* b) {
       {64, 256, 64, 1, 0},       // 64-64: dX
       {1024, 1024, 1024, 0, 0},  // the machine's large-square throughput
   };
-  for (const auto& shape : shapes)
+  return shapes;
+}
+void NnGemmShapes(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"m", "n", "k", "ta", "tb", "path"});
+  for (const auto& shape : UpdateShapes())
     for (std::int64_t path : kPathArgs) {
       std::vector<std::int64_t> args = shape;
       args.push_back(path);
@@ -228,6 +255,32 @@ void NnGemmShapes(benchmark::internal::Benchmark* b) {
     }
 }
 BENCHMARK(BM_NnGemm)->Apply(NnGemmShapes);
+
+// The shapes of BM_NnGemm through Eigen's public product (Eigen's own kernel for the build's ISA,
+// or OpenBLAS's sgemm in nn_bench_eigen_blas). Eigen may allocate its packing buffers per call.
+void BM_EigenProduct(benchmark::State& state) {
+  const Eigen::Index m = state.range(0), n = state.range(1), k = state.range(2);
+  const bool ta = state.range(3) != 0, tb = state.range(4) != 0;
+  mnemo::Rng rng(4);
+  const Eigen::MatrixXf a = ta ? Random(k, m, rng) : Random(m, k, rng);
+  const Eigen::MatrixXf b = tb ? Random(n, k, rng) : Random(k, n, rng);
+  Eigen::MatrixXf c(m, n);
+  for (auto _ : state) {
+    if (!ta && !tb) c.noalias() = a * b;
+    if (!ta && tb) c.noalias() = a * b.transpose();
+    if (ta && !tb) c.noalias() = a.transpose() * b;
+    if (ta && tb) c.noalias() = a.transpose() * b.transpose();
+    benchmark::DoNotOptimize(c.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetLabel(kEigenProductLabel);
+  SetFlops(state, 2.0 * m * n * k);
+}
+void EigenProductShapes(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"m", "n", "k", "ta", "tb"});
+  for (const auto& shape : UpdateShapes()) b->Args(shape);
+}
+BENCHMARK(BM_EigenProduct)->Apply(EigenProductShapes);
 
 // One Adam step over the critic's parameters (69 889 for 256-256, 4 545 for 64-64).
 void BM_AdamStep(benchmark::State& state) {
@@ -252,6 +305,13 @@ const bool kContext = [] {
   for (GemmPath p : mnemo::nn::SupportedGemmPaths())
     paths += (paths.empty() ? "" : ",") + std::string(mnemo::nn::GemmPathName(p));
   benchmark::AddCustomContext("gemm_paths_supported", paths);
+  benchmark::AddCustomContext("eigen_product", kEigenProductLabel);
+#if defined(MNEMO_BENCH_OPENBLAS)
+  openblas_set_num_threads(1);
+  benchmark::AddCustomContext("openblas_corename", openblas_get_corename());
+  benchmark::AddCustomContext("openblas_config", openblas_get_config());
+  benchmark::AddCustomContext("openblas_threads", std::to_string(openblas_get_num_threads()));
+#endif
   return true;
 }();
 

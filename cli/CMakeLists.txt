@@ -23,8 +23,21 @@ file(GLOB _mnemo_audit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/aud
 # `mnemo env`: the registry of envs/ (an OBJECT library, linked whole).
 file(GLOB _mnemo_env_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/env/*.cc)
 
-add_executable(mnemo main.cc ${_mnemo_audit_sources} ${_mnemo_env_sources})
-target_link_libraries(mnemo PRIVATE mnemo_oracle mnemo_cli_common mnemo::theory mnemo::envs CLI11::CLI11 fmt::fmt
+# `mnemo train` / `mnemo eval`: the training loop of agents/train/.
+file(GLOB _mnemo_train_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/train/*.cc)
+
+add_executable(mnemo main.cc ${_mnemo_audit_sources} ${_mnemo_env_sources} ${_mnemo_train_sources})
+# config.yaml of a training run records the revision the build was configured from.
+find_package(Git QUIET)
+set(MNEMO_GIT_REVISION "unknown")
+if(GIT_FOUND AND EXISTS "${PROJECT_SOURCE_DIR}/.git")
+  execute_process(COMMAND ${GIT_EXECUTABLE} -C ${PROJECT_SOURCE_DIR} describe --always --dirty
+                  OUTPUT_VARIABLE MNEMO_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE
+                  ERROR_QUIET)
+endif()
+set_source_files_properties(${_mnemo_train_sources} PROPERTIES
+  COMPILE_DEFINITIONS "MNEMO_GIT_REVISION=\"${MNEMO_GIT_REVISION}\"")
+target_link_libraries(mnemo PRIVATE mnemo_oracle mnemo_cli_common mnemo::theory mnemo::envs mnemo::agents CLI11::CLI11 fmt::fmt
                       spdlog::spdlog nlohmann_json::nlohmann_json)
 
 # `cmake --install`: the binary in <prefix>/bin, the MuJoCo assets in <prefix>/share/mnemo/mujoco

@@ -9,6 +9,8 @@ find_package(spdlog REQUIRED)                      # spdlog::spdlog
 find_package(mujoco 2.2 REQUIRED)                  # mujoco::mujoco
 find_package(box2d 2.4 REQUIRED)                   # box2d::box2d
 find_package(Threads REQUIRED)                     # Threads::Threads (the vector env)
+find_package(yaml-cpp 0.7 REQUIRED)                # yaml-cpp (0.7 names its target plainly; the
+                                                   # training configs and presets, agents/train)
 
 # MuJoCo 2.2.2 on Debian lists /usr/include/libqhull_r/ as an include directory even when
 # libqhull-dev is absent; drop directories that do not exist so that generation never fails.

@@ -1,10 +1,11 @@
 # mnemo_test(NAME SOURCES a.cc [b.cc ...] LABELS layer|layer-slow [LINKS targets...] [ENV K=V...]
-#            [TIMEOUT seconds])
+#            [TIMEOUT seconds] [NO_UNITY])
 # One GoogleTest executable (a whole layer's tests), its tests discovered into ctest with the given
 # label. Each test has a ceiling, so that a runaway check fails CI instead of hanging it: 300 s by
-# default, more only for executables labelled `<layer>-slow`.
+# default, more only for executables labelled `<layer>-slow`. With MNEMO_UNITY_BUILD the
+# executable is a unity build (cmake/MnemoUnity.cmake) unless NO_UNITY is given.
 function(mnemo_test name)
-  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LABELS;LINKS;ENV" ${ARGN})
+  cmake_parse_arguments(ARG "NO_UNITY" "TIMEOUT" "SOURCES;LABELS;LINKS;ENV" ${ARGN})
   if(NOT ARG_SOURCES)
     message(FATAL_ERROR "mnemo_test(${name}): SOURCES is required")
   endif()
@@ -14,8 +15,8 @@ function(mnemo_test name)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
-  if(ARG_TIMEOUT GREATER 300 AND NOT ARG_LABELS MATCHES "slow")
-    message(FATAL_ERROR "mnemo_test(${name}): a timeout over 300 s needs the `slow` label")
+  if(ARG_TIMEOUT GREATER 300 AND NOT ARG_LABELS MATCHES "slow|long")
+    message(FATAL_ERROR "mnemo_test(${name}): a timeout over 300 s needs a `slow` or `long` label")
   endif()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LINKS} GTest::gtest GTest::gtest_main)
@@ -24,6 +25,9 @@ function(mnemo_test name)
     MNEMO_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MNEMO_BINARY_DIR="${PROJECT_BINARY_DIR}")
   # gtest, Eigen and RapidCheck dominate the compile time of a test file: parse them once.
   target_precompile_headers(${name} REUSE_FROM mnemo_test_pch)
+  if(NOT ARG_NO_UNITY)
+    mnemo_unity(${name})
+  endif()
   # One label: gtest_discover_tests (CMake 3.25) writes the properties into set_tests_properties
   # unquoted, so a second label would be read as a property name. ctest -L / -LE take regular
   # expressions, so a slow layer's label `theory-slow` matches both `-L theory` and `-LE slow`.

@@ -9,6 +9,7 @@ file(GLOB _mnemo_envs_sources CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/box2d/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/classic/*.cc)
 add_library(mnemo_envs STATIC ${_mnemo_envs_sources})
+mnemo_unity(mnemo_envs)  # with MNEMO_UNITY_BUILD (cmake/MnemoUnity.cmake)
 add_library(mnemo::envs ALIAS mnemo_envs)
 target_include_directories(mnemo_envs PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mnemo_envs PUBLIC mnemo::core mujoco::mujoco box2d::box2d Eigen3::Eigen Threads::Threads)

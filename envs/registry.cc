@@ -10,7 +10,7 @@
 namespace mnemo::envs {
 namespace {
 
-std::map<std::string, EnvSpec>& Table() {
+std::map<std::string, EnvSpec>& RegistryTable() {
   return TableFilledOnce<std::map<std::string, EnvSpec>, RegisterBuiltinEnvs>();
 }
 
@@ -18,22 +18,22 @@ std::map<std::string, EnvSpec>& Table() {
 
 bool RegisterEnv(EnvSpec spec) {
   const std::string id = spec.id;
-  const bool inserted = Table().emplace(id, std::move(spec)).second;
+  const bool inserted = RegistryTable().emplace(id, std::move(spec)).second;
   if (!inserted) throw std::logic_error("env id registered twice: " + id);
   return true;
 }
 
 std::vector<EnvSpec> RegisteredEnvs() {
   std::vector<EnvSpec> out;
-  for (const auto& [id, spec] : Table()) out.push_back(spec);
+  for (const auto& [id, spec] : RegistryTable()) out.push_back(spec);
   return out;
 }
 
 const EnvSpec& FindEnv(const std::string& id) {
-  const auto it = Table().find(id);
-  if (it != Table().end()) return it->second;
+  const auto it = RegistryTable().find(id);
+  if (it != RegistryTable().end()) return it->second;
   std::string valid;
-  for (const auto& [known, spec] : Table()) valid += (valid.empty() ? "" : ", ") + known;
+  for (const auto& [known, spec] : RegistryTable()) valid += (valid.empty() ? "" : ", ") + known;
   ThrowInvalid("env id", "unknown id '" + id + "'; registered ids: " + valid);
 }
 

@@ -19,7 +19,9 @@
 namespace mnemo::properties {
 namespace {
 
-const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=3078", /*overwrite=*/0) == 0; }();
+const bool kAlg3FusionCategoricalCrosscheckRcSeeded = [] {
+  return setenv("RC_PARAMS", "seed=3078", /*overwrite=*/0) == 0;
+}();
 
 struct CatCase {
   Eigen::VectorXd q, r;
@@ -38,7 +40,7 @@ Eigen::VectorXd Simplex(int n, bool allow_zeros, double floor) {
   return p;
 }
 
-CatCase DrawCase() {
+CatCase Alg3FusionCategoricalCrosscheckDrawCase() {
   CatCase c;
   const int n = *IntInRange(2, 6);
   c.q = Simplex(n, /*allow_zeros=*/true, 0.0);
@@ -50,7 +52,7 @@ CatCase DrawCase() {
 }
 
 RC_GTEST_PROP(Alg3FusionCategorical, ClipFormulaIsTheMinimiser, ()) {
-  const CatCase c = DrawCase();
+  const CatCase c = Alg3FusionCategoricalCrosscheckDrawCase();
   const theory::CategoricalProxResult exact = theory::CategoricalProx(c.q, c.r, c.rho);
   const Eigen::VectorXd oracle =
       theory::NloptCategoricalProx(c.q, c.r, c.rho, std::numbers::ln2, 3, 7u);
@@ -63,7 +65,7 @@ RC_GTEST_PROP(Alg3FusionCategorical, ClipFormulaIsTheMinimiser, ()) {
 }
 
 RC_GTEST_PROP(Alg3FusionCategorical, ClipFormulaSatisfiesTheKktConditions, ()) {
-  const CatCase c = DrawCase();
+  const CatCase c = Alg3FusionCategoricalCrosscheckDrawCase();
   const theory::CategoricalProxResult exact = theory::CategoricalProx(c.q, c.r, c.rho);
   const double half_c = 0.5 * std::numbers::ln2;
   // (c/2) g_i + ρ (log(p_i/r_i) + 1) + ν = 0 with g_i = sign(p_i − q_i), or |g_i| ≤ 1 at p_i = q_i:
@@ -90,7 +92,7 @@ RC_GTEST_PROP(Alg3FusionCategorical, ClipFormulaSatisfiesTheKktConditions, ()) {
 }
 
 RC_GTEST_PROP(Alg3FusionCategorical, PathPointsHaveZeroPathViolation, ()) {
-  const CatCase c = DrawCase();
+  const CatCase c = Alg3FusionCategoricalCrosscheckDrawCase();
   const theory::CategoricalProxResult exact = theory::CategoricalProx(c.q, c.r, c.rho);
   const theory::PathMembership m = theory::CategoricalProxPathViolation(exact.p, c.q, c.r, 1e-7);
   RC_LOG() << std::setprecision(17) << "p=" << exact.p.transpose() << " violation=" << m.violation
@@ -99,7 +101,7 @@ RC_GTEST_PROP(Alg3FusionCategorical, PathPointsHaveZeroPathViolation, ()) {
 }
 
 RC_GTEST_PROP(Alg3FusionCategorical, EndsOfThePathAreHistoryAndCurrent, ()) {
-  const CatCase c = DrawCase();
+  const CatCase c = Alg3FusionCategoricalCrosscheckDrawCase();
   // ρ → 0: a = 2^{−1/(2ρ)} → 0 and the box [Z a r, Z r/a] opens: p = q. ρ → ∞: a → 1, p = r.
   RC_ASSERT((theory::CategoricalProx(c.q, c.r, 1e-4).p - c.q).lpNorm<1>() <= 1e-12);
   RC_ASSERT((theory::CategoricalProx(c.q, c.r, 1e12).p - c.r).lpNorm<1>() <= 1e-9);

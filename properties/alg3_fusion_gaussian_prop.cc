@@ -20,7 +20,9 @@
 namespace mnemo::properties {
 namespace {
 
-const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=3277", /*overwrite=*/0) == 0; }();
+const bool kAlg3FusionGaussianRcSeeded = [] {
+  return setenv("RC_PARAMS", "seed=3277", /*overwrite=*/0) == 0;
+}();
 
 struct SampleCase {
   Eigen::MatrixXd source, target;

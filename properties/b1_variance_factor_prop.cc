@@ -36,7 +36,9 @@ using properties::MakeCorrelation;
 using properties::SqrtKappaGen;
 
 // Fixed RapidCheck seed unless RC_PARAMS is already set (deep mode locally).
-const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=46081", /*overwrite=*/0) == 0; }();
+const bool kB1VarianceFactorRcSeeded = [] {
+  return setenv("RC_PARAMS", "seed=46081", /*overwrite=*/0) == 0;
+}();
 
 // Var((1 − β)ĝ + βḡ) and Var ĝ from the four atoms of (z₁, z₂), with ĝ = g + ξ, ḡ = g + b + ζ.
 struct LawVariances {

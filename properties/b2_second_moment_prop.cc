@@ -36,7 +36,9 @@ using properties::kDyadicSteps;
 using properties::MakeCorrelation;
 using properties::SqrtKappaGen;
 
-const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=46082", /*overwrite=*/0) == 0; }();
+const bool kB2SecondMomentRcSeeded = [] {
+  return setenv("RC_PARAMS", "seed=46082", /*overwrite=*/0) == 0;
+}();
 
 std::vector<Rational> DrawDyadicVector(int d, double lo, double hi) {
   std::vector<Rational> v;

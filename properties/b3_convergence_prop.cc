@@ -34,7 +34,9 @@ using app_b::Rational;
 using properties::DoubleInRange;
 using properties::IntInRange;
 
-const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=46083", /*overwrite=*/0) == 0; }();
+const bool kB3ConvergenceRcSeeded = [] {
+  return setenv("RC_PARAMS", "seed=46083", /*overwrite=*/0) == 0;
+}();
 
 constexpr std::int64_t kSteps = std::int64_t(1) << 20;
 
@@ -61,7 +63,7 @@ struct Sides1D {
   }
 };
 
-Sides1D Evaluate(const Instance1D& in) {
+Sides1D B3ConvergenceEvaluate(const Instance1D& in) {
   // n = (1 − β)ξ + βζ = c₁ε + c₂ε'.
   const Rational c1 = (1 - in.beta) * in.s_xi + in.beta * in.s_zeta * in.rho;
   const Rational c2 = in.beta * in.s_zeta * in.rho_perp;
@@ -111,11 +113,11 @@ std::vector<Rational> EnumeratePaths(const Instance1D& in) {
 
 // B.3's own β and √κ: the grid and the two end points, without the extra mass near the ends that
 // the B.1/B.2 generators (app_b_generators.h) add.
-rc::Gen<double> BetaGen() {
+rc::Gen<double> B3BetaGen() {
   return rc::gen::oneOf(rc::gen::just(0.0), rc::gen::just(1.0), DoubleInRange(0.0, 1.0, kSteps));
 }
 
-rc::Gen<double> SqrtKappaGen() {
+rc::Gen<double> B3SqrtKappaGen() {
   return rc::gen::oneOf(rc::gen::just(0.0), rc::gen::just(1.0 - 1.0 / (1 << 20)),
                         DoubleInRange(0.0, 1.0 - 1.0 / (1 << 20), 1 << 10));
 }
@@ -129,8 +131,8 @@ Instance1D DrawInstance(int orientation) {
   const double eta_frac =
       *rc::gen::oneOf(rc::gen::just(1.0), DoubleInRange(1.0 / 64, 1.0, 1 << 10));
   in.eta = Exact(eta_frac) / (2 * in.lambda);  // η ≤ 1/(2L), often = 1/(2L)
-  in.beta = Exact(*BetaGen());
-  in.sqrt_kappa = Exact(*SqrtKappaGen());
+  in.beta = Exact(*B3BetaGen());
+  in.sqrt_kappa = Exact(*B3SqrtKappaGen());
   const double t = *rc::gen::oneOf(rc::gen::just(0.0), DoubleInRange(0.0, 1.0, 1 << 12));
   const bool negative = *rc::gen::arbitrary<bool>();
   const Rational tt = Exact(t), den = 1 + tt * tt;
@@ -171,7 +173,7 @@ RC_GTEST_PROP(TheoremB3, DescentBoundHoldsWithEqualityMoments, ()) {
   in.sigma2 = in.s_xi * in.s_xi;        // E ξ² = σ²
   RC_LOG() << std::setprecision(17) << "std_xi=" << s;
   if (*rc::gen::arbitrary<bool>()) PlaceNearStationary(in);
-  const Sides1D sides = Evaluate(in);
+  const Sides1D sides = B3ConvergenceEvaluate(in);
   RC_ASSERT(sides.lhs <= sides.Rhs(in, sides.opt_gap, Chi(in.beta, in.sqrt_kappa, in.rho)));
 }
 
@@ -197,7 +199,7 @@ RC_GTEST_PROP(TheoremB3, CorrectedAscentBoundHoldsUnderBounds, ()) {
   RC_LOG() << std::setprecision(17) << "corner=" << corner << " std_xi=" << s << " v=" << v
            << " beta=" << in.beta << " sqrt_kappa=" << in.sqrt_kappa << " rho=" << in.rho;
   if (corner || *rc::gen::arbitrary<bool>()) PlaceNearStationary(in);
-  const Sides1D sides = Evaluate(in);
+  const Sides1D sides = B3ConvergenceEvaluate(in);
   RC_ASSERT(sides.lhs <= sides.Rhs(in, sides.opt_gap, ChiPlus(in.beta, in.sqrt_kappa, in.rho)));
 }
 
@@ -215,7 +217,7 @@ RC_GTEST_PROP(TheoremB3, MomentRecursionMatchesPathEnumeration, ()) {
     prefix.T = t;
     // min over t' < t of the recursion's E g² equals min over the enumeration's first t values.
     const Rational min_paths = *std::min_element(paths.begin(), paths.begin() + t);
-    RC_ASSERT(Evaluate(prefix).lhs == min_paths);
+    RC_ASSERT(B3ConvergenceEvaluate(prefix).lhs == min_paths);
   }
 }
 
@@ -226,7 +228,7 @@ RC_GTEST_PROP(TheoremB3, CorrectedBoundHoldsOnLogisticAscent, ()) {
   const int d = *IntInRange(1, 4);
   const int n = *IntInRange(5, 40);
   const double l2 = *DoubleInRange(0.01, 1.0);
-  const double beta = *BetaGen();
+  const double beta = *B3BetaGen();
   const double B = *DoubleInRange(0.0, 1.0);
   const double eta_frac = *rc::gen::oneOf(rc::gen::just(1.0), DoubleInRange(0.01, 1.0));
   const int T = *IntInRange(1, 100);

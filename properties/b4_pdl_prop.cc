@@ -20,7 +20,7 @@
 namespace mnemo::theory {
 namespace {
 
-const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=4404", /*overwrite=*/0) == 0; }();
+const bool kB4PdlRcSeeded = [] { return setenv("RC_PARAMS", "seed=4404", /*overwrite=*/0) == 0; }();
 
 using Eigen::Index;
 using Eigen::MatrixXd;
@@ -29,7 +29,7 @@ using properties::DoubleInRange;
 using properties::DoubleVector;
 using properties::IntInRange;
 
-MatrixXd FromVector(const std::vector<double>& x, Index rows, Index cols) {
+MatrixXd B4PdlFromVector(const std::vector<double>& x, Index rows, Index cols) {
   MatrixXd m(rows, cols);
   for (Index j = 0; j < cols; ++j)
     for (Index i = 0; i < rows; ++i) m(i, j) = x[static_cast<std::size_t>(i + rows * j)];
@@ -44,17 +44,17 @@ struct Case {
 };
 
 // Draws a case; logs it at full precision so that a shrunk counterexample can be replayed.
-Case DrawCase() {
+Case B4PdlDrawCase() {
   const int n = *IntInRange(1, 3);
   const int m = *IntInRange(1, 2);
-  const MatrixXd A = FromVector(*DoubleVector(n * n, -1.0, 1.0), n, n);
-  const MatrixXd B = FromVector(*DoubleVector(n * m, -1.0, 1.0), n, m);
-  const MatrixXd K = FromVector(*DoubleVector(m * n, -1.0, 1.0), m, n);
-  const MatrixXd Mq = FromVector(*DoubleVector(n * n, -1.0, 1.0), n, n);
-  const MatrixXd Mr = FromVector(*DoubleVector(m * m, -1.0, 1.0), m, m);
+  const MatrixXd A = B4PdlFromVector(*DoubleVector(n * n, -1.0, 1.0), n, n);
+  const MatrixXd B = B4PdlFromVector(*DoubleVector(n * m, -1.0, 1.0), n, m);
+  const MatrixXd K = B4PdlFromVector(*DoubleVector(m * n, -1.0, 1.0), m, n);
+  const MatrixXd Mq = B4PdlFromVector(*DoubleVector(n * n, -1.0, 1.0), n, n);
+  const MatrixXd Mr = B4PdlFromVector(*DoubleVector(m * m, -1.0, 1.0), m, m);
   const std::vector<double> mu = *DoubleVector(n, -2.0, 2.0);
   const bool deterministic_start = *rc::gen::arbitrary<bool>();
-  const MatrixXd Ms = FromVector(*DoubleVector(n * n, -1.0, 1.0), n, n);
+  const MatrixXd Ms = B4PdlFromVector(*DoubleVector(n * n, -1.0, 1.0), n, n);
   const double target = *DoubleInRange(0.05, 0.999);  // ρ(A − BK)
   const double gamma = *DoubleInRange(0.5, 0.999);
   const bool top = *rc::gen::arbitrary<bool>();
@@ -101,7 +101,7 @@ struct Pdl {
   double scale;  // 1 + |J(π)| + |J(π + δ)|
 };
 
-Pdl Evaluate(const Case& c) {
+Pdl B4PdlEvaluate(const Case& c) {
   const Index m = c.lqr.m();
   const AffinePolicy pi{c.K, VectorXd::Zero(m)}, pert{c.K, c.lambda * c.v};
   const LinearPolicyCritic critic = CriticOfLinearPolicy(c.lqr, c.K);
@@ -124,15 +124,15 @@ Pdl Evaluate(const Case& c) {
 // J(π') − J(π) = (1/(1−γ)) E_{d^{π'}}[Q^π(s, π'(s)) − Q^π(s, π(s))]: the identity the proof of
 // Lemma B.4 replaces by an average under d^π. Two independent exact evaluations must agree.
 RC_GTEST_PROP(B4Pdl, PerformanceDifferenceIdentityHolds, ()) {
-  const Case c = DrawCase();
-  const Pdl p = Evaluate(c);
+  const Case c = B4PdlDrawCase();
+  const Pdl p = B4PdlEvaluate(c);
   RC_ASSERT(std::abs(p.delta_j - p.middle) <= 1e-9 * p.scale);
 }
 
 // The corrected lower bound: J(π+δ) − J(π) ≥ (1/(1−γ)) E_{d^{π+δ}}[λ⟨∇_aQ^π, v⟩ − (L_Q/2)λ²|v|²].
 RC_GTEST_PROP(B4Pdl, CorrectedLowerBoundHolds, ()) {
-  const Case c = DrawCase();
-  const Pdl p = Evaluate(c);
+  const Case c = B4PdlDrawCase();
+  const Pdl p = B4PdlEvaluate(c);
   RC_ASSERT(p.delta_j >= p.bound - 1e-9 * p.scale);
 }
 
@@ -140,17 +140,17 @@ RC_GTEST_PROP(B4Pdl, CorrectedLowerBoundHolds, ()) {
 // visitation) implies J(π + δ) ≥ J(π). λ is put at s times that bound: E_{d^{π+λv}}⟨∇Q, v⟩ =
 // a + λ c is affine in λ (the visitation mean shifts by λγ(I − γF)^{-1}Bv), so λ = 2sa/(L_Q − 2sc).
 RC_GTEST_PROP(B4Pdl, CorrectedSufficientConditionGivesImprovement, ()) {
-  Case c = DrawCase();
+  Case c = B4PdlDrawCase();
   const double s = *DoubleInRange(0.5, 1.0);
   const Pdl at_zero = [&] {
     Case z = c;
     z.lambda = 0.0;
-    return Evaluate(z);
+    return B4PdlEvaluate(z);
   }();
   const Pdl at_one = [&] {
     Case o = c;
     o.lambda = 1.0;
-    return Evaluate(o);
+    return B4PdlEvaluate(o);
   }();
   double a = at_zero.align_new;
   if (a < 0) {
@@ -162,7 +162,7 @@ RC_GTEST_PROP(B4Pdl, CorrectedSufficientConditionGivesImprovement, ()) {
   const double denom = at_zero.l_q * c.v.squaredNorm() - 2.0 * s * slope;
   RC_PRE(a > 1e-6 && denom > 0.0);
   c.lambda = 2.0 * s * a / denom;
-  const Pdl p = Evaluate(c);
+  const Pdl p = B4PdlEvaluate(c);
   RC_PRE(c.lambda <= 2.0 * p.align_new / (p.l_q * c.v.squaredNorm()) * (1.0 + 1e-12));
   RC_ASSERT(p.delta_j >= -1e-9 * p.scale);
 }
@@ -171,7 +171,7 @@ RC_GTEST_PROP(B4Pdl, CorrectedSufficientConditionGivesImprovement, ()) {
 // E_{d^π}[Q^π(s, π+δ) − Q^π(s, π)] ≥ λ E_{d^π}⟨∇_aQ^π, v⟩ − (L_Q/2)λ²|v|², with equality when v is
 // the top eigenvector of the action Hessian.
 RC_GTEST_PROP(B4Surrogate, FrozenSurrogateBoundHolds, ()) {
-  const Case c = DrawCase();
+  const Case c = B4PdlDrawCase();
   const Index m = c.lqr.m();
   const LinearPolicyCritic critic = CriticOfLinearPolicy(c.lqr, c.K);
   const Visitation d = DiscountedVisitation(c.lqr, {c.K, VectorXd::Zero(m)});

@@ -26,9 +26,11 @@ namespace {
 using properties::DoubleInRange;
 using properties::IntInRange;
 
-const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=4715", /*overwrite=*/0) == 0; }();
+const bool kB5TransportEntropyRcSeeded = [] {
+  return setenv("RC_PARAMS", "seed=4715", /*overwrite=*/0) == 0;
+}();
 
-DiagGaussian G(const std::vector<double>& m, const std::vector<double>& s) {
+DiagGaussian B5Gaussian(const std::vector<double>& m, const std::vector<double>& s) {
   return DiagGaussian{Eigen::Map<const Eigen::VectorXd>(m.data(), Eigen::Index(m.size())),
                       Eigen::Map<const Eigen::VectorXd>(s.data(), Eigen::Index(s.size()))};
 }
@@ -36,18 +38,18 @@ DiagGaussian G(const std::vector<double>& m, const std::vector<double>& s) {
 TEST(B5Witness, EqualStdsAndAMeanShiftDefeatEveryConstant) {
   // W₂² = Δ² and KL = Δ²/(2s²): the ratio 2s² exceeds any c_TE once s² > c_TE/2.
   for (const double s : {1.0, 10.0, 1e3, 1e5}) {
-    const DiagGaussian a = G({0.0}, {s}), b = G({1.0}, {s});
+    const DiagGaussian a = B5Gaussian({0.0}, {s}), b = B5Gaussian({1.0}, {s});
     const double ratio = GaussianW2Squared(a, b) / GaussianKL(a, b);
     EXPECT_NEAR(ratio, 2.0 * s * s, 1e-12 * s * s);
   }
   const double c_te = 1e8, s = 1e4;  // s² = c_TE
-  const DiagGaussian a = G({0.0}, {s}), b = G({1.0}, {s});
+  const DiagGaussian a = B5Gaussian({0.0}, {s}), b = B5Gaussian({1.0}, {s});
   EXPECT_GT(GaussianW2Squared(a, b), c_te * GaussianKL(a, b) * 1.9);  // 1 against 0.5
 }
 
 TEST(B5Witness, ConstantFromTheFirstArgumentsStdFails) {
   // N(0, 0.1²) against N(0, 1): W₂² = 0.81 but 2·0.1²·KL = 0.02·(log 10 + 0.005 − 0.5) ≈ 0.036.
-  const DiagGaussian a = G({0.0}, {0.1}), b = G({0.0}, {1.0});
+  const DiagGaussian a = B5Gaussian({0.0}, {0.1}), b = B5Gaussian({0.0}, {1.0});
   EXPECT_NEAR(GaussianW2Squared(a, b), 0.81, 1e-15);
   EXPECT_GT(GaussianW2Squared(a, b), 20.0 * 2.0 * 0.01 * GaussianKL(a, b));
   // The reference's std (σ' = 1) gives a valid constant: 0.81 ≤ 2·1·1.8076.
@@ -84,7 +86,7 @@ rc::Gen<PairDraw> NearEqualityPair() {
       mean_a[j] = mean_b[j] + (j == jmax ? 1.0 : perturb) * std_b[j] * (noise[j] + 1.5);
       std_a[j] = kind == 0 ? std_b[j] : std_b[j] * std::exp(perturb * noise[j]);
     }
-    return PairDraw{G(mean_a, std_a), G(mean_b, std_b)};
+    return PairDraw{B5Gaussian(mean_a, std_a), B5Gaussian(mean_b, std_b)};
   });
 }
 
@@ -116,7 +118,8 @@ RC_GTEST_PROP(B5TransportEntropy, TalagrandBoundWithTheReferenceStdHoldsInBothOr
 RC_GTEST_PROP(B5TransportEntropy, MeanShiftAtEqualCovariancesAttainsTheConstant, ()) {
   const double s = std::pow(10.0, *DoubleInRange(-3.0, 3.0)), shift = *DoubleInRange(1e-6, 10.0);
   RC_LOG() << std::setprecision(17) << "s=" << s << " shift=" << shift;
-  const DiagGaussian a = G({0.0, 0.0}, {s, 0.5 * s}), b = G({shift * s, 0.0}, {s, 0.5 * s});
+  const DiagGaussian a = B5Gaussian({0.0, 0.0}, {s, 0.5 * s}),
+                     b = B5Gaussian({shift * s, 0.0}, {s, 0.5 * s});
   const double ratio = GaussianW2Squared(a, b) / (2.0 * s * s * GaussianKL(a, b));
   RC_ASSERT(std::abs(ratio - 1.0) <= 1e-12);
 }

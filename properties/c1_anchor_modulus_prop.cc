@@ -28,15 +28,18 @@ namespace {
 
 using properties::DoubleInRange;
 
-const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=4711", /*overwrite=*/0) == 0; }();
+const bool kC1AnchorModulusRcSeeded = [] {
+  return setenv("RC_PARAMS", "seed=4711", /*overwrite=*/0) == 0;
+}();
 
-DiagGaussian G(double m, double s) {
+DiagGaussian C1Gaussian1D(double m, double s) {
   return DiagGaussian{Eigen::VectorXd::Constant(1, m), Eigen::VectorXd::Constant(1, s)};
 }
 
 // (m*, s*) of one coordinate: the prox of the memory N(m_h, s_h²) anchored at N(m_a, s_a²).
 Eigen::Vector2d Prox(double m_h, double s_h, double m_a, double s_a, double lambda, ProxKL dir) {
-  const DiagGaussian p = GaussianProx(G(m_h, s_h), G(m_a, s_a), lambda, dir).minimiser;
+  const DiagGaussian p =
+      GaussianProx(C1Gaussian1D(m_h, s_h), C1Gaussian1D(m_a, s_a), lambda, dir).minimiser;
   return {p.mean(0), p.std(0)};
 }
 
@@ -47,16 +50,13 @@ double LipschitzRatio(double m_h,
                       const Eigen::Vector2d& b,
                       double lambda,
                       ProxKL dir) {
-  const double num =
-      std::sqrt(GaussianW2Squared(GaussianProx(G(m_h, s_h), G(a(0), a(1)), lambda, dir).minimiser,
-                                  GaussianProx(G(m_h, s_h), G(b(0), b(1)), lambda, dir).minimiser));
+  const double num = std::sqrt(GaussianW2Squared(
+      GaussianProx(C1Gaussian1D(m_h, s_h), C1Gaussian1D(a(0), a(1)), lambda, dir).minimiser,
+      GaussianProx(C1Gaussian1D(m_h, s_h), C1Gaussian1D(b(0), b(1)), lambda, dir).minimiser));
   return num / (a - b).norm();
 }
 
-// log10-uniform on [10^lo, 10^hi].
-rc::Gen<double> LogUniform(double lo, double hi) {
-  return rc::gen::map(DoubleInRange(lo, hi), [](double e) { return std::pow(10.0, e); });
-}
+using ::mnemo::properties::PowerOfTenInRange;
 
 TEST(C1Witness, CleanMeanShiftViolatesGammaMForBothKlDirections) {
   // ν = N(0.5, 0.7²), π = N(0, 1), π' = N(1, 1), λ = 10: rhs = W₂(π, π')/(1 + λ) = 1/11.
@@ -94,9 +94,9 @@ TEST(C1Witness, ReverseModulusTendsToOneNotZeroAsLambdaGrows) {
 // Corrected statement, forward mean shifts: W₂(M[N(m_a, s²)], M[N(m_a + h, s²)]) = λ/(2s² + λ)|h|,
 // which exceeds γ_M = 1/(1 + λ) exactly when λ² > 2s².
 RC_GTEST_PROP(C1AnchorModulus, ForwardMeanShiftModulusIsLambdaOverTwoSSquaredPlusLambda, ()) {
-  const double m_h = *DoubleInRange(-5.0, 5.0), s_h = *LogUniform(-2.0, 1.0);
-  const double m_a = *DoubleInRange(-5.0, 5.0), s = *LogUniform(-3.0, 1.0);
-  const double lambda = *LogUniform(-3.0, 3.0), h = *LogUniform(-3.0, 1.0);
+  const double m_h = *DoubleInRange(-5.0, 5.0), s_h = *PowerOfTenInRange(-2.0, 1.0);
+  const double m_a = *DoubleInRange(-5.0, 5.0), s = *PowerOfTenInRange(-3.0, 1.0);
+  const double lambda = *PowerOfTenInRange(-3.0, 3.0), h = *PowerOfTenInRange(-3.0, 1.0);
   RC_LOG() << std::setprecision(17) << "m_h=" << m_h << " s_h=" << s_h << " m_a=" << m_a
            << " s=" << s << " lambda=" << lambda << " h=" << h;
   const double ratio = LipschitzRatio(m_h, s_h, {m_a, s}, {m_a + h, s}, lambda, ProxKL::kForward);
@@ -111,9 +111,9 @@ RC_GTEST_PROP(C1AnchorModulus, ForwardMeanShiftModulusIsLambdaOverTwoSSquaredPlu
 // Corrected statement, forward: M(b) − M(a) = ∫₀¹ J(a + t(b − a)) dt (b − a) (composite 8-point
 // Gauss–Legendre on 16 panels), hence W₂(M(a), M(b)) ≤ ∫₀¹ ‖J‖ dt · W₂(a, b) ≤ sup ‖J‖ W₂(a, b).
 RC_GTEST_PROP(C1AnchorModulus, ForwardDisplacementIsTheIntegratedAnchorJacobian, ()) {
-  const double m_h = *DoubleInRange(-5.0, 5.0), s_h = *LogUniform(-2.0, 1.0);
-  const double lambda = *LogUniform(-3.0, 3.0);
-  const Eigen::Vector2d a(*DoubleInRange(-5.0, 5.0), *LogUniform(-1.5, 1.0));
+  const double m_h = *DoubleInRange(-5.0, 5.0), s_h = *PowerOfTenInRange(-2.0, 1.0);
+  const double lambda = *PowerOfTenInRange(-3.0, 3.0);
+  const Eigen::Vector2d a(*DoubleInRange(-5.0, 5.0), *PowerOfTenInRange(-1.5, 1.0));
   const Eigen::Vector2d b(a(0) + *DoubleInRange(-3.0, 3.0), a(1) * *DoubleInRange(0.5, 2.0));
   RC_LOG() << std::setprecision(17) << "m_h=" << m_h << " s_h=" << s_h << " lambda=" << lambda
            << " a=(" << a(0) << "," << a(1) << ") b=(" << b(0) << "," << b(1) << ")";
@@ -169,9 +169,10 @@ int ProfileLocalMinima(double m_h, double s_h, double m_a, double s_a, double la
 // Corrected statement, reverse: where the minimiser is unique, the central finite difference of
 // the reference prox in a direction v agrees with J v = −H⁻¹C v to 1e-5 (relative to max(1, ‖J‖)).
 RC_GTEST_PROP(C1AnchorModulus, ReverseLocalModulusIsImplicitFunctionJacobian, ()) {
-  const double m_h = *DoubleInRange(-4.0, 4.0), s_h = *LogUniform(-1.5, 1.0);
-  const double m_a = *DoubleInRange(-4.0, 4.0), s_a = *LogUniform(-1.5, 1.0);
-  const double lambda = *LogUniform(-2.0, 2.0), theta = *DoubleInRange(0.0, 6.283185307179586);
+  const double m_h = *DoubleInRange(-4.0, 4.0), s_h = *PowerOfTenInRange(-1.5, 1.0);
+  const double m_a = *DoubleInRange(-4.0, 4.0), s_a = *PowerOfTenInRange(-1.5, 1.0);
+  const double lambda = *PowerOfTenInRange(-2.0, 2.0),
+               theta = *DoubleInRange(0.0, 6.283185307179586);
   RC_LOG() << std::setprecision(17) << "m_h=" << m_h << " s_h=" << s_h << " m_a=" << m_a
            << " s_a=" << s_a << " lambda=" << lambda << " theta=" << theta;
   RC_PRE(ProfileLocalMinima(m_h, s_h, m_a, s_a, lambda) == 1);
@@ -189,8 +190,8 @@ RC_GTEST_PROP(C1AnchorModulus, ReverseLocalModulusIsImplicitFunctionJacobian, ()
 // As λ → ∞ both proxes tend to the anchor, so the local modulus of a mean shift tends to 1: the
 // opposite of γ_M = 1/(1 + λ) → 0.
 RC_GTEST_PROP(C1AnchorModulus, MeanShiftModulusTendsToOneAsLambdaGrows, ()) {
-  const double m_h = *DoubleInRange(-4.0, 4.0), s_h = *LogUniform(-1.0, 1.0);
-  const double m_a = *DoubleInRange(-4.0, 4.0), s_a = *LogUniform(-1.0, 1.0);
+  const double m_h = *DoubleInRange(-4.0, 4.0), s_h = *PowerOfTenInRange(-1.0, 1.0);
+  const double m_a = *DoubleInRange(-4.0, 4.0), s_a = *PowerOfTenInRange(-1.0, 1.0);
   RC_LOG() << std::setprecision(17) << "m_h=" << m_h << " s_h=" << s_h << " m_a=" << m_a
            << " s_a=" << s_a;
   for (const ProxKL dir : {ProxKL::kReverse, ProxKL::kForward}) {

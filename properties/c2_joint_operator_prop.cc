@@ -34,25 +34,25 @@ namespace {
 using properties::DoubleInRange;
 using properties::IntInRange;
 
-const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=4712", /*overwrite=*/0) == 0; }();
+const bool kC2JointOperatorRcSeeded = [] {
+  return setenv("RC_PARAMS", "seed=4712", /*overwrite=*/0) == 0;
+}();
 
-DiagGaussian G(double m, double s) {
+DiagGaussian C2Gaussian1D(double m, double s) {
   return DiagGaussian{Eigen::VectorXd::Constant(1, m), Eigen::VectorXd::Constant(1, s)};
 }
 
-rc::Gen<double> LogUniform(double lo, double hi) {
-  return rc::gen::map(DoubleInRange(lo, hi), [](double e) { return std::pow(10.0, e); });
-}
+using ::mnemo::properties::PowerOfTenInRange;
 
 // One state, 1-D: T(m, s) = (m* + c(m − m*), s* + c(s − s*)), M = prox of ν anchored at (m, s).
 struct OneD {
   double m_star, s_star, c, m_nu, s_nu, lambda, eta;
   ProxKL dir;
   DiagGaussian T(const DiagGaussian& p) const {
-    return G(m_star + c * (p.mean(0) - m_star), s_star + c * (p.std(0) - s_star));
+    return C2Gaussian1D(m_star + c * (p.mean(0) - m_star), s_star + c * (p.std(0) - s_star));
   }
   DiagGaussian M(const DiagGaussian& p) const {
-    return GaussianProx(G(m_nu, s_nu), p, lambda, dir).minimiser;
+    return GaussianProx(C2Gaussian1D(m_nu, s_nu), p, lambda, dir).minimiser;
   }
 };
 
@@ -69,7 +69,7 @@ TEST(C2Witness, InterpolationCleanCaseViolatesStatedModulus) {
   // π* = N(0, 1), γ_T = 0.5, ν = N(0.5, 0.7²), π = N(0, 1), π' = N(1, 1), λ = 10, η = 0.5.
   for (const ProxKL dir : {ProxKL::kReverse, ProxKL::kForward}) {
     const OneD op{0.0, 1.0, 0.5, 0.5, 0.7, 10.0, 0.5, dir};
-    const DiagGaussian pi = G(0.0, 1.0), pi_prime = G(1.0, 1.0);
+    const DiagGaussian pi = C2Gaussian1D(0.0, 1.0), pi_prime = C2Gaussian1D(1.0, 1.0);
     const DiagGaussian tp = op.T(pi), tq = op.T(pi_prime), mp = op.M(pi), mq = op.M(pi_prime);
     const double dm = 0.5 * (tp.mean(0) - tq.mean(0)) + 0.5 * (mp.mean(0) - mq.mean(0));
     const double ds = 0.5 * (tp.std(0) - tq.std(0)) + 0.5 * (mp.std(0) - mq.std(0));
@@ -83,7 +83,7 @@ TEST(C2Witness, MixtureCleanCaseViolatesStatedModulusWhileLemmaC1HoldsOnThePair)
   // π* = ν = N(0, 10²), γ_T = 0.9, π = π*, π' = N(1000, 10²), λ = 10, η = 0.5.
   for (const ProxKL dir : {ProxKL::kReverse, ProxKL::kForward}) {
     const OneD op{0.0, 10.0, 0.9, 0.0, 10.0, 10.0, 0.5, dir};
-    const DiagGaussian pi = G(0.0, 10.0), pi_prime = G(1000.0, 10.0);
+    const DiagGaussian pi = C2Gaussian1D(0.0, 10.0), pi_prime = C2Gaussian1D(1000.0, 10.0);
     const DiagGaussian tp = op.T(pi), tq = op.T(pi_prime), mp = op.M(pi), mq = op.M(pi_prime);
     // Lemma C.1's bound holds on this pair: W₂(M[π], M[π']) ≤ W₂(π, π')/(1 + λ).
     EXPECT_LE(std::sqrt(GaussianW2Squared(mp, mq)), 1000.0 / 11.0) << ToString(dir);
@@ -137,14 +137,15 @@ TEST(C2MixtureW2, PointMassLimitGivesSquareRootOfOneMinusEta) {
 RC_GTEST_PROP(C2JointOperator, InterpolationBoundWithTruePairModuliHolds, ()) {
   const bool parallel = *rc::gen::arbitrary<bool>();
   const ProxKL dir = *rc::gen::element(ProxKL::kReverse, ProxKL::kForward);
-  const OneD op{*DoubleInRange(-3.0, 3.0),  *LogUniform(-2.0, 1.0),
-                *DoubleInRange(0.0, 0.999), *DoubleInRange(-3.0, 3.0),
-                *LogUniform(-2.0, 1.0),     *LogUniform(-3.0, 3.0),
-                *DoubleInRange(1e-3, 1.0),  dir};
-  const DiagGaussian pi = G(*DoubleInRange(-3.0, 3.0), *LogUniform(-2.0, 1.0));
-  const double h = *LogUniform(-4.0, 0.5);
-  const DiagGaussian pi_prime = parallel ? G(pi.mean(0) + h, pi.std(0))
-                                         : G(pi.mean(0) + h, pi.std(0) * *DoubleInRange(0.5, 2.0));
+  const OneD op{*DoubleInRange(-3.0, 3.0),     *PowerOfTenInRange(-2.0, 1.0),
+                *DoubleInRange(0.0, 0.999),    *DoubleInRange(-3.0, 3.0),
+                *PowerOfTenInRange(-2.0, 1.0), *PowerOfTenInRange(-3.0, 3.0),
+                *DoubleInRange(1e-3, 1.0),     dir};
+  const DiagGaussian pi = C2Gaussian1D(*DoubleInRange(-3.0, 3.0), *PowerOfTenInRange(-2.0, 1.0));
+  const double h = *PowerOfTenInRange(-4.0, 0.5);
+  const DiagGaussian pi_prime =
+      parallel ? C2Gaussian1D(pi.mean(0) + h, pi.std(0))
+               : C2Gaussian1D(pi.mean(0) + h, pi.std(0) * *DoubleInRange(0.5, 2.0));
   RC_LOG() << std::setprecision(17) << "op=(" << op.m_star << "," << op.s_star << "," << op.c << ","
            << op.m_nu << "," << op.s_nu << "," << op.lambda << "," << op.eta << "," << ToString(dir)
            << ") pi=(" << pi.mean(0) << "," << pi.std(0) << ") pi'=(" << pi_prime.mean(0) << ","
@@ -171,17 +172,17 @@ RC_GTEST_PROP(C2JointOperator, InterpolationBoundWithTruePairModuliHolds, ()) {
 // separated components.
 RC_GTEST_PROP(C2JointOperator, MixtureSatisfiesConvexityOfW2Squared, ()) {
   const ProxKL dir = *rc::gen::element(ProxKL::kReverse, ProxKL::kForward);
-  const double width = *LogUniform(-2.0, 0.5);
+  const double width = *PowerOfTenInRange(-2.0, 0.5);
   const OneD op{0.0,
                 width,
                 *DoubleInRange(0.0, 0.999),
                 *DoubleInRange(-2.0, 2.0),
                 width * *DoubleInRange(0.5, 2.0),
-                *LogUniform(-2.0, 2.0),
+                *PowerOfTenInRange(-2.0, 2.0),
                 *DoubleInRange(0.02, 0.98),
                 dir};
-  const DiagGaussian pi = G(*DoubleInRange(-2.0, 2.0), width * *DoubleInRange(0.5, 2.0));
-  const DiagGaussian pi_prime = G(pi.mean(0) + *DoubleInRange(-20.0, 20.0), pi.std(0));
+  const DiagGaussian pi = C2Gaussian1D(*DoubleInRange(-2.0, 2.0), width * *DoubleInRange(0.5, 2.0));
+  const DiagGaussian pi_prime = C2Gaussian1D(pi.mean(0) + *DoubleInRange(-20.0, 20.0), pi.std(0));
   RC_LOG() << std::setprecision(17) << "op=(" << op.m_star << "," << op.s_star << "," << op.c << ","
            << op.m_nu << "," << op.s_nu << "," << op.lambda << "," << op.eta << "," << ToString(dir)
            << ") pi=(" << pi.mean(0) << "," << pi.std(0) << ") pi'=(" << pi_prime.mean(0) << ","
@@ -203,10 +204,10 @@ RC_GTEST_PROP(C2JointOperator, MixtureSatisfiesConvexityOfW2Squared, ()) {
 // pair (forward prox, λ ≪ σ², so a ≪ γ_T) and D = W₂(π, π'); lhs is the Gelbrich lower bound.
 RC_GTEST_PROP(C2JointOperator, MeanOfModuliBoundFailsForSeparatedMixtures, ()) {
   const double eta = *DoubleInRange(0.05, 0.95), c = *DoubleInRange(0.3, 0.99);
-  const double sigma = 1.0, lambda = 1e-2, distance = *LogUniform(3.0, 5.0);
+  const double sigma = 1.0, lambda = 1e-2, distance = *PowerOfTenInRange(3.0, 5.0);
   RC_LOG() << std::setprecision(17) << "eta=" << eta << " c=" << c << " D=" << distance;
   const OneD op{0.0, sigma, c, 0.0, sigma, lambda, eta, ProxKL::kForward};
-  const DiagGaussian pi = G(0.0, sigma), pi_prime = G(distance, sigma);
+  const DiagGaussian pi = C2Gaussian1D(0.0, sigma), pi_prime = C2Gaussian1D(distance, sigma);
   const DiagGaussian tp = op.T(pi), tq = op.T(pi_prime), mp = op.M(pi), mq = op.M(pi_prime);
   const double a = std::sqrt(GaussianW2Squared(mp, mq)) / distance;  // M's ratio on the pair
   const auto [mean_p, sd_p] = MixtureMoments(tp, mp, eta);

@@ -31,16 +31,16 @@ namespace {
 using properties::DoubleInRange;
 using properties::IntInRange;
 
-const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=4713", /*overwrite=*/0) == 0; }();
+const bool kC3ConvergenceRcSeeded = [] {
+  return setenv("RC_PARAMS", "seed=4713", /*overwrite=*/0) == 0;
+}();
 
 // A seed for the instance's Rng, uniform at every size (gen::inRange is size-scaled).
 rc::Gen<std::uint64_t> SeedGen() {
   return rc::gen::resize(rc::kNominalSize, rc::gen::inRange<std::uint64_t>(0, 1u << 30));
 }
 
-rc::Gen<double> LogUniform(double lo, double hi) {
-  return rc::gen::map(DoubleInRange(lo, hi), [](double e) { return std::pow(10.0, e); });
-}
+using ::mnemo::properties::PowerOfTenInRange;
 
 TEST(C3ProofStep, JointOperatorMovesTheFixedPointOfT) {
   // W̄₂(Φ_η π*, π*) = η W̄₂(M_π[π*], π*) > 0 although Tπ* = π*: the proof's inequality
@@ -80,7 +80,7 @@ TEST(C3RemarkFour, KlProximalPolicyIterationFixesDistinctDeterministicPolicies) 
 RC_GTEST_PROP(C3Convergence, DiminishingStepIteratesObeyTheCorrectedRecursion, ()) {
   const std::uint64_t seed = *SeedGen();
   const double gamma_t = *rc::gen::oneOf(DoubleInRange(0.0, 0.9), DoubleInRange(0.99, 0.999));
-  const double lambda = *LogUniform(-2.0, 2.0), exponent = *DoubleInRange(0.51, 1.0);
+  const double lambda = *PowerOfTenInRange(-2.0, 2.0), exponent = *DoubleInRange(0.51, 1.0);
   const ProxKL dir = *rc::gen::element(ProxKL::kReverse, ProxKL::kForward);
   RC_LOG() << std::setprecision(17) << "seed=" << seed << " gamma_T=" << gamma_t
            << " lambda=" << lambda << " exponent=" << exponent << " kl=" << ToString(dir);
@@ -111,7 +111,7 @@ RC_GTEST_PROP(C3Convergence, DiminishingStepIteratesObeyTheCorrectedRecursion, (
 // (an identity at the fixed point), so r(η)/η ≤ B_η/(1 − γ_T).
 RC_GTEST_PROP(C3Convergence, ConstantStepLimitSitsAtDistanceOrderEta, ()) {
   const std::uint64_t seed = *SeedGen();
-  const double gamma_t = *DoubleInRange(0.0, 0.9), eta = *LogUniform(-2.0, -0.3);
+  const double gamma_t = *DoubleInRange(0.0, 0.9), eta = *PowerOfTenInRange(-2.0, -0.3);
   const ProxKL dir = *rc::gen::element(ProxKL::kReverse, ProxKL::kForward);
   RC_LOG() << std::setprecision(17) << "seed=" << seed << " gamma_T=" << gamma_t << " eta=" << eta
            << " kl=" << ToString(dir);

@@ -21,7 +21,9 @@
 namespace mnemo::theory {
 namespace {
 
-const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=5151", /*overwrite=*/0) == 0; }();
+const bool kEMomentumRcSeeded = [] {
+  return setenv("RC_PARAMS", "seed=5151", /*overwrite=*/0) == 0;
+}();
 
 using Eigen::Index;
 using Eigen::MatrixXd;
@@ -33,7 +35,7 @@ using properties::IntInRange;
 constexpr Index kDs = 3, kDa = 2, kDh = 3;
 constexpr int kSequences = 8;
 
-MatrixXd FromVector(const std::vector<double>& x, Index rows, Index cols) {
+MatrixXd EMomentumFromVector(const std::vector<double>& x, Index rows, Index cols) {
   MatrixXd m(rows, cols);
   for (Index j = 0; j < cols; ++j)
     for (Index i = 0; i < rows; ++i) m(i, j) = x[static_cast<std::size_t>(i + rows * j)];
@@ -50,16 +52,16 @@ struct System {
 };
 
 // Draws an instance (logged at full precision) and stacks eq. 52 over kSequences sequences.
-System Draw(bool state_dependent_jacobian, Weights weights, bool lambda_zero) {
+System EMomentumDraw(bool state_dependent_jacobian, Weights weights, bool lambda_zero) {
   TanhPolicy policy;
-  policy.U = FromVector(*DoubleVector(kDh * kDs, -2.0, 2.0), kDh, kDs);
+  policy.U = EMomentumFromVector(*DoubleVector(kDh * kDs, -2.0, 2.0), kDh, kDs);
   policy.action_dim = kDa;
   policy.epsilon = state_dependent_jacobian ? std::pow(10.0, *DoubleInRange(-1.5, 0.0)) : 0.0;
   RetrievalOptions ret;
   ret.similarity.kernel = SimilarityKernel::kAttention;
-  ret.similarity.w_key = FromVector(*DoubleVector(2 * kDs, -1.5, 1.5), 2, kDs);
+  ret.similarity.w_key = EMomentumFromVector(*DoubleVector(2 * kDs, -1.5, 1.5), 2, kDs);
   ret.similarity.w_query = MatrixXd::Zero(2, kDs);
-  const MatrixXd wq = FromVector(*DoubleVector(2 * kDs, -1.5, 1.5), 2, kDs);
+  const MatrixXd wq = EMomentumFromVector(*DoubleVector(2 * kDs, -1.5, 1.5), 2, kDs);
   if (weights == Weights::kAttention) ret.similarity.w_query = wq;
   if (weights == Weights::kKeyOnly) ret.similarity.w_query.col(kDs - 1) = wq.col(kDs - 1);
   ret.temperature = std::pow(10.0, *DoubleInRange(-0.5, 1.5));
@@ -76,9 +78,9 @@ System Draw(bool state_dependent_jacobian, Weights weights, bool lambda_zero) {
   sys.G = MatrixXd::Zero(dt * kSequences, t);
   sys.b = VectorXd::Zero(dt * kSequences);
   for (int n = 0; n < kSequences; ++n) {
-    MatrixXd S = FromVector(*DoubleVector(t * kDs, -2.0, 2.0), t, kDs);
+    MatrixXd S = EMomentumFromVector(*DoubleVector(t * kDs, -2.0, 2.0), t, kDs);
     S.col(kDs - 1).setOnes();  // constant coordinate: a key-only query reads just this
-    const MatrixXd H = FromVector(*DoubleVector(t * kDa, -2.0, 2.0), t, kDa);
+    const MatrixXd H = EMomentumFromVector(*DoubleVector(t * kDa, -2.0, 2.0), t, kDa);
     RC_LOG() << std::setprecision(17) << "sequence " << n << " states=\n"
              << S << "\nh=\n"
              << H << "\n";
@@ -106,7 +108,7 @@ double RelativeResidual(const System& s, const VectorXd& alpha) {
 // (55) fails (J_π depends on s), λ > 0: no data-independent α, certified.
 RC_GTEST_PROP(EMomentum, NoLinearSchemeWhenJacobianDependsOnState, ()) {
   const Weights w = *rc::gen::element(Weights::kAttention, Weights::kUniform, Weights::kKeyOnly);
-  const System s = Draw(/*state_dependent_jacobian=*/true, w, /*lambda_zero=*/false);
+  const System s = EMomentumDraw(/*state_dependent_jacobian=*/true, w, /*lambda_zero=*/false);
   const LeastSquaresCertificate c = MinimalResidual(s.G, s.b);
   RC_LOG() << std::setprecision(17) << "residual=" << c.relative_residual
            << " certified=" << c.certified_lower << "\n";
@@ -115,7 +117,7 @@ RC_GTEST_PROP(EMomentum, NoLinearSchemeWhenJacobianDependsOnState, ()) {
 
 // J_π constant but w depends on the query s_t, λ > 0: no data-independent α, certified.
 RC_GTEST_PROP(EMomentum, NoLinearSchemeWhenWeightsDependOnQuery, ()) {
-  const System s = Draw(/*state_dependent_jacobian=*/false, Weights::kAttention, false);
+  const System s = EMomentumDraw(/*state_dependent_jacobian=*/false, Weights::kAttention, false);
   const LeastSquaresCertificate c = MinimalResidual(s.G, s.b);
   RC_LOG() << std::setprecision(17) << "certified=" << c.certified_lower << "\n";
   RC_ASSERT(c.certified_lower > 1e-9);
@@ -124,7 +126,7 @@ RC_GTEST_PROP(EMomentum, NoLinearSchemeWhenWeightsDependOnQuery, ()) {
 // J_π constant, w independent of s_t but dependent on the keys s_i: still no α — the paper's
 // exceptional condition is necessary, not sufficient.
 RC_GTEST_PROP(EMomentum, NoLinearSchemeWhenWeightsDependOnKeysOnly, ()) {
-  const System s = Draw(/*state_dependent_jacobian=*/false, Weights::kKeyOnly, false);
+  const System s = EMomentumDraw(/*state_dependent_jacobian=*/false, Weights::kKeyOnly, false);
   const LeastSquaresCertificate c = MinimalResidual(s.G, s.b);
   RC_LOG() << std::setprecision(17) << "certified=" << c.certified_lower << "\n";
   RC_ASSERT(c.certified_lower > 1e-9);
@@ -133,7 +135,7 @@ RC_GTEST_PROP(EMomentum, NoLinearSchemeWhenWeightsDependOnKeysOnly, ()) {
 // J_π constant, data-independent (uniform) w, constant λ: α = λ w + (1 − λ) e_t reproduces g̃_t
 // on every sequence at once.
 RC_GTEST_PROP(EMomentum, ExceptionalCaseIsReproducedByExplicitAlpha, ()) {
-  const System s = Draw(/*state_dependent_jacobian=*/false, Weights::kUniform, false);
+  const System s = EMomentumDraw(/*state_dependent_jacobian=*/false, Weights::kUniform, false);
   const double res = RelativeResidual(s, s.alpha_candidate);
   RC_LOG() << std::setprecision(17) << "alpha=" << s.alpha_candidate.transpose()
            << " residual=" << res << "\n";
@@ -144,7 +146,7 @@ RC_GTEST_PROP(EMomentum, ExceptionalCaseIsReproducedByExplicitAlpha, ()) {
 // λ = 0 (allowed by eq. 45): α = e_t reproduces g̃_t whatever J_π and w — the boundary case where
 // the necessity claim as written fails.
 RC_GTEST_PROP(EMomentum, LambdaZeroIsReproducedByTheLastGradient, ()) {
-  const System s = Draw(/*state_dependent_jacobian=*/true, Weights::kAttention, true);
+  const System s = EMomentumDraw(/*state_dependent_jacobian=*/true, Weights::kAttention, true);
   VectorXd e_t = VectorXd::Zero(s.t);
   e_t(s.t - 1) = 1.0;
   RC_ASSERT(RelativeResidual(s, e_t) <= 1e-15);

@@ -22,7 +22,9 @@
 namespace mnemo::properties {
 namespace {
 
-const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=1516", /*overwrite=*/0) == 0; }();
+const bool kEq15ClosedFormAllDistributionsRcSeeded = [] {
+  return setenv("RC_PARAMS", "seed=1516", /*overwrite=*/0) == 0;
+}();
 
 struct MapCase {
   DiagGaussian hist, anchor, optimum;
@@ -60,7 +62,7 @@ MapCase DrawMapCase() {
   return mc;
 }
 
-void Log(const MapCase& mc) {
+void Eq15ClosedFormAllDistributionsLog(const MapCase& mc) {
   RC_LOG() << std::setprecision(17) << "hist " << mc.hist.mean.transpose() << " / "
            << mc.hist.std.transpose() << "; anchor " << mc.anchor.mean.transpose() << " / "
            << mc.anchor.std.transpose() << "; rho " << mc.rho << "; delta " << mc.delta << "\n";
@@ -72,7 +74,7 @@ void Log(const MapCase& mc) {
 
 RC_GTEST_PROP(Eq15ClosedFormAllDistributions, NoTransportMapPerturbationLowersTheObjective, ()) {
   const MapCase mc = DrawMapCase();
-  Log(mc);
+  Eq15ClosedFormAllDistributionsLog(mc);
   const theory::MapObjectiveChange c = theory::TransportMapObjectiveChange(
       mc.hist, mc.anchor, mc.rho, mc.optimum, mc.h, mc.delta, 40);
   RC_LOG() << std::setprecision(17) << "change " << c.change << " scale " << c.scale << "\n";
@@ -81,7 +83,7 @@ RC_GTEST_PROP(Eq15ClosedFormAllDistributions, NoTransportMapPerturbationLowersTh
 
 RC_GTEST_PROP(Eq15ClosedFormAllDistributions, FirstVariationVanishesAtTheClosedForm, ()) {
   const MapCase mc = DrawMapCase();
-  Log(mc);
+  Eq15ClosedFormAllDistributionsLog(mc);
   const theory::MapObjectiveChange c = theory::TransportMapObjectiveChange(
       mc.hist, mc.anchor, mc.rho, mc.optimum, mc.h, mc.delta, 40);
   RC_LOG() << std::setprecision(17) << "first variation " << c.first_variation << " scale "

@@ -24,7 +24,9 @@ using theory::ProxCoordinate;
 using theory::ProxCoordinateObjective;
 
 // Fixed RapidCheck seed unless RC_PARAMS is already set (deep mode locally).
-const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=1515", /*overwrite=*/0) == 0; }();
+const bool kEq15ClosedFormForwardCrosscheckRcSeeded = [] {
+  return setenv("RC_PARAMS", "seed=1515", /*overwrite=*/0) == 0;
+}();
 
 rc::Gen<ProxCoordinate> ExtremeCoordinate() {
   return rc::gen::exec([] {
@@ -49,14 +51,14 @@ std::pair<double, double> ClosedForm(const ProxCoordinate& c) {
   return {r.minimiser.mean(0), r.minimiser.std(0)};
 }
 
-void Log(const ProxCoordinate& c) {
+void Eq15ClosedFormForwardCrosscheckLog(const ProxCoordinate& c) {
   RC_LOG() << std::setprecision(17) << "m_h=" << c.m_h << " s_h=" << c.s_h << " m_a=" << c.m_a
            << " s_a=" << c.s_a << " rho=" << c.rho << "\n";
 }
 
 RC_GTEST_PROP(Eq15ClosedFormForward, ClosedFormIsTheMinimiserOverDiagonalGaussians, ()) {
   const ProxCoordinate c = *ExtremeCoordinate();
-  Log(c);
+  Eq15ClosedFormForwardCrosscheckLog(c);
   const auto [m, s] = ClosedForm(c);
   const long double f_closed = ProxCoordinateObjective(c, m, s, ProxKL::kForward);
   const theory::ProxOracleResult oracle = theory::NloptProxCoordinate(c, ProxKL::kForward, 4);
@@ -73,7 +75,7 @@ RC_GTEST_PROP(Eq15ClosedFormForward, ClosedFormIsTheMinimiserOverDiagonalGaussia
 
 RC_GTEST_PROP(Eq15ClosedFormForward, ClosedFormIsStationary, ()) {
   const ProxCoordinate c = *ExtremeCoordinate();
-  Log(c);
+  Eq15ClosedFormForwardCrosscheckLog(c);
   const auto [m, s] = ClosedForm(c);
   RC_ASSERT(s > 0.0);
   // (2 + ρ/s_a²) s² − 2 s_h s − ρ = 0, relative to the sum of the terms' sizes.
@@ -89,7 +91,7 @@ RC_GTEST_PROP(Eq15ClosedFormForward, ClosedFormIsStationary, ()) {
 
 RC_GTEST_PROP(Eq15ClosedFormForward, NoNearbyGaussianIsBetter, ()) {
   const ProxCoordinate c = *ExtremeCoordinate();
-  Log(c);
+  Eq15ClosedFormForwardCrosscheckLog(c);
   const auto [m, s] = ClosedForm(c);
   // Perturbations from 1e-10 (just above the rounding of (m*, s*)) to O(1), relative.
   const double dm = (std::abs(m) + s) * std::pow(10.0, *DoubleInRange(-10, 0)) *

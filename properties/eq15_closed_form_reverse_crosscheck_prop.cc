@@ -28,7 +28,9 @@ namespace {
 
 using theory::ProxCoordinate;
 
-const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=1517", /*overwrite=*/0) == 0; }();
+const bool kEq15ClosedFormReverseCrosscheckRcSeeded = [] {
+  return setenv("RC_PARAMS", "seed=1517", /*overwrite=*/0) == 0;
+}();
 
 rc::Gen<ProxCoordinate> ReverseCoordinate() {
   return rc::gen::exec([] {
@@ -53,14 +55,14 @@ std::pair<double, double> ReferenceReverse(const ProxCoordinate& c) {
   return {r.minimiser.mean(0), r.minimiser.std(0)};
 }
 
-void Log(const ProxCoordinate& c) {
+void Eq15ClosedFormReverseCrosscheckLog(const ProxCoordinate& c) {
   RC_LOG() << std::setprecision(17) << "m_h=" << c.m_h << " s_h=" << c.s_h << " m_a=" << c.m_a
            << " s_a=" << c.s_a << " lambda=" << c.rho << "\n";
 }
 
 RC_GTEST_PROP(Eq15ClosedFormReverse, RootFindIsTheGlobalMinimiser, ()) {
   const ProxCoordinate c = *ReverseCoordinate();
-  Log(c);
+  Eq15ClosedFormReverseCrosscheckLog(c);
   const auto [m, s] = ReferenceReverse(c);
   const long double f_ref = theory::ProxCoordinateObjective(c, m, s, ProxKL::kReverse);
   const theory::ProxOracleResult o = theory::NloptProxCoordinate(c, ProxKL::kReverse, 16);
@@ -71,7 +73,7 @@ RC_GTEST_PROP(Eq15ClosedFormReverse, RootFindIsTheGlobalMinimiser, ()) {
 
 RC_GTEST_PROP(Eq15ClosedFormReverse, MinimiserIsARootOfTheDegreeEightPolynomial, ()) {
   const ProxCoordinate c = *ReverseCoordinate();
-  Log(c);
+  Eq15ClosedFormReverseCrosscheckLog(c);
   const auto [m, s] = ReferenceReverse(c);
   const std::vector<long double> p =
       theory::ReverseStationarityPolynomial<long double>(c.m_h - c.m_a, c.s_h, c.s_a, c.rho);

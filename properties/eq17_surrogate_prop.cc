@@ -27,7 +27,9 @@ using theory::PolicyRole;
 using theory::SurrogateBatch;
 using theory::SurrogateRatio;
 
-const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=1717", /*overwrite=*/0) == 0; }();
+const bool kEq17SurrogateRcSeeded = [] {
+  return setenv("RC_PARAMS", "seed=1717", /*overwrite=*/0) == 0;
+}();
 
 constexpr double kEps = 0.2;
 

@@ -24,11 +24,11 @@ namespace {
 
 using properties::DoubleInRange;
 
-const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=4714", /*overwrite=*/0) == 0; }();
+const bool kFixedPointRcSeeded = [] {
+  return setenv("RC_PARAMS", "seed=4714", /*overwrite=*/0) == 0;
+}();
 
-rc::Gen<double> LogUniform(double lo, double hi) {
-  return rc::gen::map(DoubleInRange(lo, hi), [](double e) { return std::pow(10.0, e); });
-}
+using ::mnemo::properties::PowerOfTenInRange;
 
 GaussianPolicyTable OneState(double m, double s) {
   return GaussianPolicyTable::OneDimensional(Eigen::VectorXd::Constant(1, m),
@@ -52,8 +52,8 @@ TEST(FixedPointWitness, JointOperatorMovesPiStarForAMemoryDifferentFromIt) {
 RC_GTEST_PROP(FixedPoint, PiStarIsFixedExactlyWhenTheMemoryIsConsistent, ()) {
   const std::uint64_t seed =
       *rc::gen::resize(rc::kNominalSize, rc::gen::inRange<std::uint64_t>(0, 1u << 30));
-  const double lambda = *LogUniform(-2.0, 2.0), eta = *DoubleInRange(1e-3, 1.0);
-  const double offset = *rc::gen::oneOf(rc::gen::just(0.0), LogUniform(-6.0, 0.0));
+  const double lambda = *PowerOfTenInRange(-2.0, 2.0), eta = *DoubleInRange(1e-3, 1.0);
+  const double offset = *rc::gen::oneOf(rc::gen::just(0.0), PowerOfTenInRange(-6.0, 0.0));
   const ProxKL dir = *rc::gen::element(ProxKL::kReverse, ProxKL::kForward);
   RC_LOG() << std::setprecision(17) << "seed=" << seed << " lambda=" << lambda << " eta=" << eta
            << " offset=" << offset << " kl=" << ToString(dir);

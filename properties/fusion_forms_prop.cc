@@ -15,7 +15,9 @@
 namespace mnemo {
 namespace {
 
-const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=9010", /*overwrite=*/0) == 0; }();
+const bool kFusionFormsRcSeeded = [] {
+  return setenv("RC_PARAMS", "seed=9010", /*overwrite=*/0) == 0;
+}();
 
 using Eigen::VectorXd;
 using properties::DoubleInRange;
@@ -32,7 +34,7 @@ struct Inputs {
   double beta;  // a fixed β ∈ [0, 1]
 };
 
-Inputs Draw() {
+Inputs FusionFormsDraw() {
   const int d = *IntInRange(1, 5);
   Inputs in;
   in.grad = ToVector(*DoubleVector(d, -3.0, 3.0));
@@ -57,7 +59,7 @@ double Scale(const Inputs& in) {
 
 // App. B's d_t = (1 − β)ĝ + βḡ and App. E's h^all = (1 − λ)h + λh^hist are one rule when λ = β.
 RC_GTEST_PROP(FusionForms, AppBEqualsAppEWhenLambdaEqualsBeta, ()) {
-  const Inputs in = Draw();
+  const Inputs in = FusionFormsDraw();
   GradientFusionOptions o;
   o.form = FusionForm::kConvex;
   o.beta = in.beta;
@@ -69,7 +71,7 @@ RC_GTEST_PROP(FusionForms, AppBEqualsAppEWhenLambdaEqualsBeta, ()) {
 
 // eq. 9 − convex = β_t (∇_{t−1}^all − ∇_t^hist), with the same (adaptive) β_t in both.
 RC_GTEST_PROP(FusionForms, RecursiveMinusConvexIsBetaTimesGap, ()) {
-  const Inputs in = Draw();
+  const Inputs in = FusionFormsDraw();
   GradientFusionOptions rec;
   rec.alpha = in.alpha_gate;
   GradientFusionOptions conv = rec;
@@ -83,7 +85,7 @@ RC_GTEST_PROP(FusionForms, RecursiveMinusConvexIsBetaTimesGap, ()) {
 
 // In the regime ∇_{t−1}^all = ∇_t^hist eq. 9 is the convex form.
 RC_GTEST_PROP(FusionForms, RecursiveEqualsConvexWhenPreviousFusedEqualsRetrieved, ()) {
-  const Inputs in = Draw();
+  const Inputs in = FusionFormsDraw();
   GradientFusionOptions rec;
   rec.alpha = in.alpha_gate;
   GradientFusionOptions conv = rec;
@@ -96,7 +98,7 @@ RC_GTEST_PROP(FusionForms, RecursiveEqualsConvexWhenPreviousFusedEqualsRetrieved
 // Outside that regime they differ whenever β_t > 0: eq. 10 clips β_t ≥ ε, so any gap
 // ∇_{t−1}^all ≠ ∇_t^hist shows.
 RC_GTEST_PROP(FusionForms, RecursiveDiffersFromConvexOutsideTheRegime, ()) {
-  const Inputs in = Draw();
+  const Inputs in = FusionFormsDraw();
   RC_PRE((in.prev - in.hist).norm() > 1e-6 * Scale(in));
   GradientFusionOptions rec;
   rec.alpha = in.alpha_gate;
@@ -111,7 +113,7 @@ RC_GTEST_PROP(FusionForms, RecursiveDiffersFromConvexOutsideTheRegime, ()) {
 // With a fixed β, eq. 9 does not read ∇^hist at all: two different retrieved directions give the
 // same fused direction (the memory acts only through the adaptive gate).
 RC_GTEST_PROP(FusionForms, RecursiveWithFixedBetaIgnoresTheRetrievedDirection, ()) {
-  const Inputs in = Draw();
+  const Inputs in = FusionFormsDraw();
   const VectorXd other = ToVector(*DoubleVector(static_cast<std::size_t>(in.grad.size()), -3, 3));
   GradientFusionOptions rec;
   rec.beta = in.beta;

@@ -8,6 +8,7 @@
 
 #include <rapidcheck.h>
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -30,6 +31,12 @@ inline rc::Gen<int> IntInRange(int lo, int hi) {
 // n doubles, each uniform on [lo, hi].
 inline rc::Gen<std::vector<double>> DoubleVector(std::size_t n, double lo, double hi) {
   return rc::gen::container<std::vector<double>>(n, DoubleInRange(lo, hi));
+}
+
+// 10^e with e uniform on [lo_exp, hi_exp] (DoubleInRange): log-uniform between 10^lo_exp and
+// 10^hi_exp; shrinks toward 10^lo_exp.
+inline rc::Gen<double> PowerOfTenInRange(double lo_exp, double hi_exp) {
+  return rc::gen::map(DoubleInRange(lo_exp, hi_exp), [](double e) { return std::pow(10.0, e); });
 }
 
 }  // namespace mnemo::properties

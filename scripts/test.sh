@@ -6,7 +6,7 @@
 #   4. builds every test executable and the mnemo binary under AddressSanitizer + UndefinedBehavior-
 #      Sanitizer (preset `asan`, -O1 -g1, assertions on) and runs every test but the `slow` ones, with
 #      a reduced RapidCheck count;
-#   5. builds the environment tests under ThreadSanitizer (preset `tsan`) and runs the threaded ones.
+#   5. builds the threaded tests (vector env, registry, TD3 two-thread update) under ThreadSanitizer (preset `tsan`) and runs them.
 # MNEMO_NO_SKIP=1 makes every test that cannot run its cross-check (POT, the mnemo binary) fail.
 #   scripts/test.sh            all of it
 #   scripts/test.sh --quick    steps 1-3 only (local runs)
@@ -39,7 +39,7 @@ if [ "$quick" = 0 ]; then
   stage "tests under ASan + UBSan (all but slow; RapidCheck at 20 cases)"
   RC_PARAMS="seed=20261213 max_success=20" ctest --preset asan -j "$jobs"
 
-  stage "build (tsan preset: ThreadSanitizer, the environment tests)"
+  stage "build (tsan preset: ThreadSanitizer, the threaded tests)"
   bash scripts/build.sh tsan
   stage "threaded tests under ThreadSanitizer"
   ctest --preset tsan -j "$jobs"

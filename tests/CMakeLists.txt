@@ -1,7 +1,9 @@
 # GoogleTest unit tests, mirroring the source tree: every tests/<layer>/*_test.cc goes into one
 # executable per layer, `tests_<layer>`, labelled with its layer; files named *_slow_test.cc go into
 # `tests_<layer>_slow` instead, labelled `<layer>-slow` (matched by both `-L <layer>` and
-# `-LE slow`). One executable per layer rather than one per file: the link of ~80 executables used
+# `-LE slow`); files named *_long_test.cc (runs of many minutes: the MuJoCo learning checks) go into
+# `tests_<layer>_long`, labelled `<layer>-long`, which CI does not run (the presets exclude the label;
+# `ctest --preset long` runs them). One executable per layer rather than one per file: the link of ~80 executables used
 # to cost more than compiling them.
 #
 # Skips: a test that cannot run its cross-check (POT missing, the mnemo binary missing) skips with a
@@ -10,32 +12,46 @@
 find_program(MNEMO_POT_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 mnemo_test_pch_target()
 
+# mnemo_layer_tests(layer [LINKS targets...] [DEPENDS targets...] [NO_UNITY])
+# The slow executable is not defined at all in a sanitizer build (MNEMO_SANITIZE): the sanitizer
+# passes do not run it. NO_UNITY keeps the layer out of MNEMO_UNITY_BUILD.
 function(mnemo_layer_tests layer)
-  cmake_parse_arguments(ARG "" "" "LINKS;DEPENDS" ${ARGN})
+  cmake_parse_arguments(ARG "NO_UNITY" "" "LINKS;DEPENDS" ${ARGN})
   file(GLOB _all CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*_test.cc)
   set(_fast "")
   set(_slow "")
+  set(_long "")
   foreach(_src IN LISTS _all)
     if(_src MATCHES "_slow_test\\.cc$")
       list(APPEND _slow ${_src})
+    elseif(_src MATCHES "_long_test\\.cc$")
+      list(APPEND _long ${_src})
     else()
       list(APPEND _fast ${_src})
     endif()
   endforeach()
   set(_links ${ARG_LINKS} rapidcheck_gtest rapidcheck)
   set(_env "MNEMO_POT_PYTHON=${MNEMO_POT_PYTHON}")
+  set(_unity "")
+  if(ARG_NO_UNITY)
+    set(_unity NO_UNITY)
+  endif()
   if(_fast)
-    mnemo_test(tests_${layer} SOURCES ${_fast} LABELS ${layer} LINKS ${_links} ENV ${_env})
+    mnemo_test(tests_${layer} SOURCES ${_fast} LABELS ${layer} LINKS ${_links} ENV ${_env} ${_unity})
     if(ARG_DEPENDS)
       add_dependencies(tests_${layer} ${ARG_DEPENDS})
     endif()
   endif()
-  if(_slow)
+  if(_slow AND MNEMO_SANITIZE STREQUAL "OFF")
     mnemo_test(tests_${layer}_slow SOURCES ${_slow} LABELS ${layer}-slow LINKS ${_links}
-               ENV ${_env} TIMEOUT 1200)
+               ENV ${_env} TIMEOUT 1200 ${_unity})
     if(ARG_DEPENDS)
       add_dependencies(tests_${layer}_slow ${ARG_DEPENDS})
     endif()
+  endif()
+  if(_long AND MNEMO_SANITIZE STREQUAL "OFF")
+    mnemo_test(tests_${layer}_long SOURCES ${_long} LABELS ${layer}-long LINKS ${_links}
+               ENV ${_env} TIMEOUT 7200 ${_unity})
   endif()
 endfunction()
 
@@ -49,13 +65,17 @@ if(MNEMO_SANITIZE STREQUAL "thread")
   mnemo_test(tests_envs_threaded
              SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/envs/vector_env_test.cc
                      ${CMAKE_CURRENT_SOURCE_DIR}/envs/registry_test.cc
-             LABELS envs LINKS mnemo::envs)
+             LABELS envs LINKS mnemo::envs NO_UNITY)
+  # TD3's two-thread update (its worker thread and the hand-off between the two halves).
+  mnemo_test(tests_agents_threaded SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/agents/td3_test.cc
+             LABELS agents LINKS mnemo::agents Ceres::ceres rapidcheck_gtest rapidcheck NO_UNITY)
 endif()
 # Executables that link mnemo::envs only through another library see every id.
 add_subdirectory(link)
 # The CLI tests run the real `mnemo` binary: build it first.
 mnemo_layer_tests(cli LINKS mnemo_oracle DEPENDS mnemo)
-mnemo_layer_tests(agents LINKS mnemo::agents Ceres::ceres)
+# Not a unity build (yet): other work on tests/agents is in flight.
+mnemo_layer_tests(agents LINKS mnemo::agents Ceres::ceres NO_UNITY)
 # agents/nn/gemm.h picks a GEMM kernel at run time: run the agents tests once more per path, forced by
 # MNEMO_GEMM (the default entries above run the widest path the CPU has). A path the CPU lacks makes
 # Gemm throw "MNEMO_GEMM: this CPU ... cannot run ..."; ctest reports those entries as skipped.

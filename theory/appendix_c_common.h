@@ -20,6 +20,9 @@ namespace mnemo::theory::appendix_c {
 // relative, so a violation above 1e-9 is not round-off.
 inline constexpr double kRelativeTolerance = 1e-9;
 
+// The prox weights λ the checkers of C.1, C.2 and the fixed point sweep: four decades around 1.
+inline constexpr double kLambdaGrid[] = {0.01, 0.1, 1.0, 10.0, 100.0};
+
 // (lhs − rhs) / max(|lhs|, |rhs|, 1e-300): > kRelativeTolerance means "lhs <= rhs" is violated.
 inline double RelativeExcess(double lhs, double rhs) {
   return (lhs - rhs) / std::max({std::abs(lhs), std::abs(rhs), 1e-300});

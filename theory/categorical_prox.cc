@@ -35,7 +35,7 @@ double LogSumExp(double x, double y) {
   return m + std::log(std::exp(x - m) + std::exp(y - m));
 }
 
-struct OracleData {
+struct CategoricalOracleData {
   const Eigen::VectorXd* q;
   const Eigen::VectorXd* r;
   double rho, c;
@@ -50,8 +50,10 @@ Eigen::VectorXd Softmax(const std::vector<double>& x) {
   return p / p.sum();
 }
 
-double OracleObjective(const std::vector<double>& x, std::vector<double>& /*grad*/, void* data) {
-  OracleData& d = *static_cast<OracleData*>(data);
+double CategoricalOracleObjective(const std::vector<double>& x,
+                                  std::vector<double>& /*grad*/,
+                                  void* data) {
+  CategoricalOracleData& d = *static_cast<CategoricalOracleData*>(data);
   const Eigen::VectorXd p = Softmax(x);
   const double f = CategoricalProxObjective(p, *d.q, *d.r, d.rho, d.c);
   if (f < d.best_f) {
@@ -134,7 +136,7 @@ Eigen::VectorXd NloptCategoricalProx(const Eigen::VectorXd& q,
                                      int starts,
                                      unsigned seed) {
   const auto n = static_cast<unsigned>(q.size());
-  OracleData data{&q, &r, rho, c, q, std::numeric_limits<double>::infinity()};
+  CategoricalOracleData data{&q, &r, rho, c, q, std::numeric_limits<double>::infinity()};
   Rng rng(seed);
   std::vector<std::vector<double>> x0;
   std::vector<double> from_q(n), from_r(n), mid(n);
@@ -152,7 +154,7 @@ Eigen::VectorXd NloptCategoricalProx(const Eigen::VectorXd& q,
   for (const auto& start : x0) {
     for (int round = 0; round < 3; ++round) {  // restarts from the best: SBPLX stalls at kinks
       nlopt::opt opt(nlopt::LN_SBPLX, n);
-      opt.set_min_objective(OracleObjective, &data);
+      opt.set_min_objective(CategoricalOracleObjective, &data);
       opt.set_xtol_rel(1e-14);
       opt.set_ftol_abs(1e-17);
       opt.set_maxeval(20000);

@@ -39,23 +39,16 @@
 #include "reference/sinkhorn.h"
 #include "theory/categorical_prox.h"
 #include "theory/claim.h"
+#include "theory/claim_sampling.h"
+#include "theory/claim_seed.h"
 
 namespace mnemo::theory {
 namespace {
 
-constexpr std::uint64_t kClaimSeed = 0xA1653;  // per-claim constant added to ctx.seed
-
-double LogUniform(Rng& rng, double lo_exp, double hi_exp) {
-  return std::pow(10.0, lo_exp + (hi_exp - lo_exp) * rng.Uniform01());
-}
-
-nlohmann::json VectorJson(const Eigen::VectorXd& v) {
-  return std::vector<double>(v.data(), v.data() + v.size());
-}
-
 nlohmann::json MatrixJson(const Eigen::MatrixXd& m) {
   nlohmann::json rows = nlohmann::json::array();
-  for (Eigen::Index i = 0; i < m.rows(); ++i) rows.push_back(VectorJson(m.row(i).transpose()));
+  for (Eigen::Index i = 0; i < m.rows(); ++i)
+    rows.push_back(claim_sampling::VectorJson(m.row(i).transpose()));
   return rows;
 }
 
@@ -81,7 +74,7 @@ GaussianCase DrawGaussianCase(Rng& rng, int d, int n) {
   for (int j = 0; j < d; ++j) {
     // Means away from 0 so that the as-written shrinkage toward 0 is visible against [m_h, m_a].
     g.current.mean(j) = (rng.Uniform01() < 0.5 ? -1.0 : 1.0) * (3.0 + 5.0 * rng.Uniform01());
-    g.current.std(j) = LogUniform(rng, -0.5, 0.5);
+    g.current.std(j) = claim_sampling::PowerOfTenUniform(rng, -0.5, 0.5);
   }
   // π_hist: the barycentre (line 18) of three retrieved Gaussians near π_t, weights w_i.
   std::vector<DiagGaussian> retrieved;
@@ -89,12 +82,12 @@ GaussianCase DrawGaussianCase(Rng& rng, int d, int n) {
     DiagGaussian r{Eigen::VectorXd(d), Eigen::VectorXd(d)};
     for (int j = 0; j < d; ++j) {
       r.mean(j) = g.current.mean(j) + 3.0 * rng.Normal();
-      r.std(j) = LogUniform(rng, -0.5, 0.5);
+      r.std(j) = claim_sampling::PowerOfTenUniform(rng, -0.5, 0.5);
     }
     retrieved.push_back(r);
   }
   g.hist = GaussianBarycenter(retrieved, Dirichlet(rng, 3));
-  g.rho = g.current.std(0) * g.current.std(0) * LogUniform(rng, -1, 1);
+  g.rho = g.current.std(0) * g.current.std(0) * claim_sampling::PowerOfTenUniform(rng, -1, 1);
   g.source = SampleDiagGaussian(g.current.mean, g.current.std, n, rng);  // {a_p} ~ π_t
   g.target = SampleDiagGaussian(g.hist.mean, g.hist.std, n, rng);        // {b_q} ~ π_hist
   double mean_cost = 0.0;  // mean of C_pq = ‖a_p − b_q‖², to set ε on the scale of the costs
@@ -132,7 +125,7 @@ ClaimReport AuditAlg3Fusion(const AuditContext& ctx) {
                   "tests/theory/claim_alg3_fusion_test.cc"};
 
   // ---- Gaussian: G1, G2, G3 on the same samples and plan.
-  Rng grng(ctx.seed + kClaimSeed + 1);
+  Rng grng(ctx.seed + claim_seed::kAlg3Fusion + 1);
   const int n_gauss = ctx.Cases(12, 60);
   const int n_samples = ctx.Cases(96, 256);
   GaussianReadingTally g1, g2, g3;
@@ -212,20 +205,20 @@ ClaimReport AuditAlg3Fusion(const AuditContext& ctx) {
           if (margin > 0.0) {
             t.report.verdict = Verdict::kRefuted;
             Witness w;
-            w.values = {{"pi_t_mean", VectorJson(c.current.mean)},
-                        {"pi_t_std", VectorJson(c.current.std)},
-                        {"pi_hist_mean", VectorJson(c.hist.mean)},
-                        {"pi_hist_std", VectorJson(c.hist.std)},
+            w.values = {{"pi_t_mean", claim_sampling::VectorJson(c.current.mean)},
+                        {"pi_t_std", claim_sampling::VectorJson(c.current.std)},
+                        {"pi_hist_mean", claim_sampling::VectorJson(c.hist.mean)},
+                        {"pi_hist_std", claim_sampling::VectorJson(c.hist.std)},
                         {"rho", c.rho},
                         {"epsilon_ot", c.epsilon_ot},
                         {"n", n_samples},
                         {"coordinate", j},
-                        {"fused_mean", VectorJson(fused_mean)},
-                        {"fused_std", VectorJson(fused_std)},
-                        {"align_mean", VectorJson(align.mean)},
-                        {"align_std", VectorJson(align.std)},
-                        {"mean_A", VectorJson(mean_a)},
-                        {"mean_B", VectorJson(mean_b)},
+                        {"fused_mean", claim_sampling::VectorJson(fused_mean)},
+                        {"fused_std", claim_sampling::VectorJson(fused_std)},
+                        {"align_mean", claim_sampling::VectorJson(align.mean)},
+                        {"align_std", claim_sampling::VectorJson(align.std)},
+                        {"mean_A", claim_sampling::VectorJson(mean_a)},
+                        {"mean_B", claim_sampling::VectorJson(mean_b)},
                         {"A", MatrixJson(c.source)},
                         {"B", MatrixJson(c.target)}};
             w.lhs = lhs;
@@ -263,7 +256,7 @@ ClaimReport AuditAlg3Fusion(const AuditContext& ctx) {
       n_gauss, g3.worst_margin, g3.MedianFraction());
 
   // ---- Categorical: C1 (line 30 as written) and X (the corrected alignment).
-  Rng crng(ctx.seed + kClaimSeed + 2);
+  Rng crng(ctx.seed + claim_seed::kAlg3Fusion + 2);
   const int n_cat_cases = ctx.Cases(30, 600);
   const std::vector<double> epsilons = {0.1, 0.03, 0.01};
   ReadingReport c1{"C1 line 30 as written: p̃ = normalise(P*ᵀp_t), JS cost of line 22",
@@ -282,7 +275,7 @@ ClaimReport AuditAlg3Fusion(const AuditContext& ctx) {
     Eigen::VectorXd q = Eigen::VectorXd::Zero(n_cat);
     const Eigen::VectorXd w = Dirichlet(crng, 3);
     for (int i = 0; i < 3; ++i) q += w(i) * Dirichlet(crng, n_cat);
-    const double rho = LogUniform(crng, -1, 1);
+    const double rho = claim_sampling::PowerOfTenUniform(crng, -1, 1);
     const CategoricalProxResult exact = CategoricalProx(q, r, rho);
 
     std::vector<double> violations;
@@ -304,13 +297,13 @@ ClaimReport AuditAlg3Fusion(const AuditContext& ctx) {
       c1_best_violation = v;
       c1.verdict = Verdict::kRefuted;
       Witness wit;
-      wit.values = {{"p_t", VectorJson(r)},
-                    {"p_hist", VectorJson(q)},
+      wit.values = {{"p_t", claim_sampling::VectorJson(r)},
+                    {"p_hist", claim_sampling::VectorJson(q)},
                     {"epsilons", epsilons},
                     {"path_violation_per_epsilon", violations},
-                    {"fused_at_smallest_epsilon", VectorJson(fused_smallest)},
+                    {"fused_at_smallest_epsilon", claim_sampling::VectorJson(fused_smallest)},
                     {"rho", rho},
-                    {"align_at_rho", VectorJson(exact.p)},
+                    {"align_at_rho", claim_sampling::VectorJson(exact.p)},
                     {"l1_fused_vs_align_at_rho", (fused_smallest - exact.p).lpNorm<1>()}};
       wit.lhs = v;
       wit.rhs = 0.0;
@@ -331,11 +324,11 @@ ClaimReport AuditAlg3Fusion(const AuditContext& ctx) {
       if (gap > 1.0 && !x.counterexample) {
         x.verdict = Verdict::kRefuted;
         Witness wit;
-        wit.values = {{"p_t", VectorJson(r)},
-                      {"p_hist", VectorJson(q)},
+        wit.values = {{"p_t", claim_sampling::VectorJson(r)},
+                      {"p_hist", claim_sampling::VectorJson(q)},
                       {"rho", rho},
-                      {"kkt", VectorJson(exact.p)},
-                      {"oracle", VectorJson(oracle)}};
+                      {"kkt", claim_sampling::VectorJson(exact.p)},
+                      {"oracle", claim_sampling::VectorJson(oracle)}};
         wit.lhs = exact.objective;
         wit.rhs = f_oracle + tol;
         wit.note = "objective at the clip formula <= best NLopt value + tol";

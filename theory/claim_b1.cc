@@ -33,6 +33,7 @@
 #include "core/rng.h"
 #include "theory/app_b_moments.h"
 #include "theory/claim.h"
+#include "theory/claim_seed.h"
 
 namespace mnemo::theory {
 namespace {
@@ -46,10 +47,9 @@ using app_b::FusedNoiseVariance;
 using app_b::Rational;
 using app_b::ToDouble;
 
-constexpr std::uint64_t kSeedOffset = 0xB1B1;  // per-claim stream: AuditContext::seed + this
 // A violation counts only if it exceeds this (the sides are exact, so any positive excess is
 // real; the tolerance keeps the verdict about violations that matter numerically).
-constexpr double kTol = 1e-9;
+constexpr double kB1Tol = 1e-9;
 
 // One instance of the lemma's setting, per coordinate. All fields are exact doubles.
 struct B1Instance {
@@ -72,7 +72,7 @@ struct B1Sides {
   Rational chi_plus;  // χ⁺(β, κ, ρ): Var(d_j) ≤ χ⁺σ² (corrected, absolute)
 };
 
-B1Sides Evaluate(const B1Instance& in) {
+B1Sides EvaluateB1(const B1Instance& in) {
   const Rational beta = Exact(in.beta_mix), r = Exact(in.sqrt_kappa), rho = Exact(in.rho_corr);
   const Rational s_xi = Exact(in.std_xi), s_zeta = Exact(in.std_zeta);
   const Rational var_xi = s_xi * s_xi;        // Var ĝ_j = Var ξ_j
@@ -93,7 +93,7 @@ B1Sides Evaluate(const B1Instance& in) {
   return out;
 }
 
-nlohmann::json InstanceJson(const B1Instance& in) {
+nlohmann::json B1InstanceJson(const B1Instance& in) {
   return {{"beta_mix", in.beta_mix},
           {"sqrt_kappa", in.sqrt_kappa},
           {"kappa_var", in.sqrt_kappa * in.sqrt_kappa},
@@ -106,7 +106,7 @@ nlohmann::json InstanceJson(const B1Instance& in) {
 }
 
 // β with mass at and near the ends of [0, 1].
-double DrawBeta(Rng& rng) {
+double DrawB1Beta(Rng& rng) {
   const double u = rng.Uniform01();
   if (u < 0.1) return 0.0;
   if (u < 0.2) return 1.0;
@@ -116,7 +116,7 @@ double DrawBeta(Rng& rng) {
 }
 
 // √κ ∈ [0, 1) with mass at 0 and just below 1 (κ < 1 strictly, as (A2) asks).
-double DrawSqrtKappa(Rng& rng) {
+double DrawB1SqrtKappa(Rng& rng) {
   const double u = rng.Uniform01();
   const double top = 1.0 - 1.0 / (1 << 20);
   if (u < 0.1) return 0.0;
@@ -125,7 +125,7 @@ double DrawSqrtKappa(Rng& rng) {
 }
 
 // ρ ∈ [−1, 1] with mass at and near ±1.
-double DrawRho(Rng& rng) {
+double DrawB1Rho(Rng& rng) {
   const double u = rng.Uniform01();
   if (u < 0.1) return -1.0;
   if (u < 0.2) return 1.0;
@@ -137,9 +137,9 @@ double DrawRho(Rng& rng) {
 // R1: Var ζ_j = κ Var ξ_j exactly (std ζ = √κ std ξ), Var ξ_j = s² with s ∈ [1/8, 1].
 B1Instance DrawEqualityInstance(Rng& rng) {
   B1Instance in;
-  in.beta_mix = DrawBeta(rng);
-  in.sqrt_kappa = DrawSqrtKappa(rng);
-  in.rho_corr = DrawRho(rng);
+  in.beta_mix = DrawB1Beta(rng);
+  in.sqrt_kappa = DrawB1SqrtKappa(rng);
+  in.rho_corr = DrawB1Rho(rng);
   in.std_xi = DyadicUniform(rng, 0.125, 1.0, 12);
   in.std_zeta = in.sqrt_kappa * in.std_xi;  // exact: 20 + 15 significant bits
   in.sigma2 = in.std_xi * in.std_xi;        // σ² = Var ξ_j (tight)
@@ -150,9 +150,9 @@ B1Instance DrawEqualityInstance(Rng& rng) {
 // corners (tight bounds, smallest Var ξ).
 B1Instance DrawBoundInstance(Rng& rng) {
   B1Instance in;
-  in.beta_mix = DrawBeta(rng);
-  in.sqrt_kappa = DrawSqrtKappa(rng);
-  in.rho_corr = DrawRho(rng);
+  in.beta_mix = DrawB1Beta(rng);
+  in.sqrt_kappa = DrawB1SqrtKappa(rng);
+  in.rho_corr = DrawB1Rho(rng);
   in.sigma2 = 1.0;
   in.std_xi = Bernoulli(rng, 0.25) ? 0.125 : DyadicUniform(rng, 0.125, 1.0);
   const double v = Bernoulli(rng, 0.25) ? 1.0 : DyadicUniform(rng, 0.125, 1.0, 12);
@@ -160,8 +160,8 @@ B1Instance DrawBoundInstance(Rng& rng) {
   return in;
 }
 
-bool Exceeds(const Rational& excess) {
-  return excess > Exact(kTol);
+bool B1Exceeds(const Rational& excess) {
+  return excess > Exact(kB1Tol);
 }
 
 // Checks of the corrected statement on one instance; returns the number of failed checks.
@@ -176,7 +176,7 @@ int CorrectedFailures(const B1Instance& in, const B1Sides& s) {
 }
 
 ClaimReport AuditB1(const AuditContext& ctx) {
-  Rng rng(ctx.seed + kSeedOffset);
+  Rng rng(ctx.seed + claim_seed::kB1);
   const int n = ctx.Cases(10000, 100000);
 
   ClaimReport report;
@@ -198,7 +198,7 @@ ClaimReport AuditB1(const AuditContext& ctx) {
   std::optional<Witness> r1_witness;
   for (int i = 0; i < n; ++i) {
     const B1Instance in = DrawEqualityInstance(rng);
-    const B1Sides s = Evaluate(in);
+    const B1Sides s = EvaluateB1(in);
     const bool identity_ok = s.ratio == s.chi;                          // (B.1a)
     const bool interval_ok = s.lower <= s.chi && s.chi <= Rational(1);  // (B.1b)
     const bool interior = in.beta_mix > 0 && in.beta_mix < 1;
@@ -212,7 +212,7 @@ ClaimReport AuditB1(const AuditContext& ctx) {
     }
     if ((!identity_ok || !interval_ok || (interior && in.rho_corr >= 0 && !(s.ratio < 1))) &&
         !r1_witness) {
-      r1_witness = Witness{InstanceJson(in), ToDouble(s.ratio), ToDouble(s.chi), "=",
+      r1_witness = Witness{B1InstanceJson(in), ToDouble(s.ratio), ToDouble(s.chi), "=",
                            "R1: Var(d_j)/Var(g_hat_j) vs chi(beta, kappa, rho)"};
     }
     ++corrected_checked;
@@ -237,10 +237,10 @@ ClaimReport AuditB1(const AuditContext& ctx) {
   B1Sides r2_worst_sides;
   for (int i = 0; i < n; ++i) {
     const B1Instance in = DrawBoundInstance(rng);
-    const B1Sides s = Evaluate(in);
+    const B1Sides s = EvaluateB1(in);
     if (s.ratio != s.chi) ++r2_identity;
-    if (Exceeds(s.ratio - 1)) ++r2_upper;
-    if (Exceeds(s.lower - s.ratio)) ++r2_lower;
+    if (B1Exceeds(s.ratio - 1)) ++r2_upper;
+    if (B1Exceeds(s.lower - s.ratio)) ++r2_lower;
     const bool strict_hyp = in.beta_mix > 0 && in.beta_mix < 1 && in.rho_corr >= 0;
     if (strict_hyp) {
       ++r2_strict_cases;
@@ -258,11 +258,11 @@ ClaimReport AuditB1(const AuditContext& ctx) {
   r2.name =
       "R2: (A2) as written, bounds (Var xi <= sigma^2, Var zeta <= kappa sigma^2, Corr = rho), "
       "d = 1";
-  const bool r2_refuted = r2_worst && Exceeds(r2_worst_excess);
+  const bool r2_refuted = r2_worst && B1Exceeds(r2_worst_excess);
   r2.verdict = r2_refuted ? Verdict::kRefuted : Verdict::kHolds;
   if (r2_refuted) {
     r2.counterexample = Witness{
-        InstanceJson(*r2_worst), ToDouble(r2_worst_sides.ratio), 1.0, "<=",
+        B1InstanceJson(*r2_worst), ToDouble(r2_worst_sides.ratio), 1.0, "<=",
         fmt::format("lhs = Var((1-beta) g_hat + beta g_bar)/Var(g_hat) = [(1-beta)^2 var_xi + "
                     "beta^2 var_zeta + 2 beta (1-beta) rho std_xi std_zeta]/var_xi (exact); rhs = "
                     "the upper end 1 of (B.1b). rho >= 0, kappa < 1, beta in (0,1), so (B.1c) "

@@ -34,6 +34,7 @@
 #include "core/rng.h"
 #include "theory/app_b_moments.h"
 #include "theory/claim.h"
+#include "theory/claim_seed.h"
 
 namespace mnemo::theory {
 namespace {
@@ -49,13 +50,12 @@ using app_b::ToDouble;
 using app_b::UniformInt;
 using app_b::UnitCircleRational;
 
-constexpr std::uint64_t kSeedOffset = 0xB2B2;  // per-claim stream: AuditContext::seed + this
-constexpr double kTol = 1e-9;  // a violation counts only above this (the sides are exact)
+constexpr double kB2Tol = 1e-9;  // a violation counts only above this (the sides are exact)
 
-enum class NoiseKind { kEqualities, kVectorBounds, kCoordinatewiseAnisotropic };
+enum class B2NoiseKind { kEqualities, kVectorBounds, kCoordinatewiseAnisotropic };
 
 struct B2Instance {
-  NoiseKind kind = NoiseKind::kEqualities;
+  B2NoiseKind kind = B2NoiseKind::kEqualities;
   std::vector<double> g;  // g_t = ∇J(θ_t)
   std::vector<double> b;  // b_t = E[ḡ_t | θ_t] − g_t; B_t := ‖b_t‖ (the tight bound)
   double beta_mix = 0, sqrt_kappa = 0, rho_corr = 0;
@@ -79,7 +79,7 @@ struct B2Sides {
   Rational rhs_corrected() const { return mean_sq + chi_plus * sigma2; }
 };
 
-B2Sides Evaluate(const B2Instance& in) {
+B2Sides EvaluateB2(const B2Instance& in) {
   const Rational beta = Exact(in.beta_mix), r = Exact(in.sqrt_kappa), rho = Exact(in.rho_corr);
   B2Sides s;
   Rational g_sq(0), b_sq(0);
@@ -94,7 +94,7 @@ B2Sides Evaluate(const B2Instance& in) {
   s.brace = 2 * g_sq + 2 * beta * beta * b_sq;
   s.trace_cov = 0;
   switch (in.kind) {
-    case NoiseKind::kEqualities: {
+    case B2NoiseKind::kEqualities: {
       s.sigma2 = 0;
       for (double p : in.std_xi) {
         const Rational pj = Exact(p), qj = r * pj;  // std ζ_j = √κ std ξ_j
@@ -103,14 +103,14 @@ B2Sides Evaluate(const B2Instance& in) {
       }
       break;
     }
-    case NoiseKind::kVectorBounds: {
+    case B2NoiseKind::kVectorBounds: {
       s.sigma2 = 1;
       const Rational sa = Exact(in.std_xi_norm), sb = Exact(in.std_zeta_norm);
       // E‖ξ‖² = sa², E‖ζ‖² = sb², E⟨ξ, ζ⟩ = ρ sa sb (vector correlation).
       s.trace_cov = FusedNoiseVariance(beta, sa * sa, sb * sb, rho * sa * sb);
       break;
     }
-    case NoiseKind::kCoordinatewiseAnisotropic: {
+    case B2NoiseKind::kCoordinatewiseAnisotropic: {
       s.sigma2 = 1;
       const auto p = UnitCircleRational(Exact(in.t_xi));    // std ξ = (cos φ₁, sin φ₁)
       const auto q = UnitCircleRational(Exact(in.t_zeta));  // std ζ / √κ = (cos φ₂, sin φ₂)
@@ -134,7 +134,7 @@ std::vector<double> DyadicVector(Rng& rng, int d, double lo, double hi) {
   return v;
 }
 
-double DrawBeta(Rng& rng) {
+double DrawB2Beta(Rng& rng) {
   const double u = rng.Uniform01();
   if (u < 0.1) return 0.0;
   if (u < 0.2) return 1.0;
@@ -143,7 +143,7 @@ double DrawBeta(Rng& rng) {
   return DyadicUniform(rng, 0.0, 1.0);
 }
 
-double DrawSqrtKappa(Rng& rng) {
+double DrawB2SqrtKappa(Rng& rng) {
   const double top = 1.0 - 1.0 / (1 << 20);  // κ < 1 strictly
   const double u = rng.Uniform01();
   if (u < 0.1) return 0.0;
@@ -151,7 +151,7 @@ double DrawSqrtKappa(Rng& rng) {
   return std::min(top, DyadicUniform(rng, 0.0, 1.0));
 }
 
-double DrawRho(Rng& rng) {
+double DrawB2Rho(Rng& rng) {
   const double u = rng.Uniform01();
   if (u < 0.15) return -1.0;
   if (u < 0.25) return 1.0;
@@ -159,13 +159,13 @@ double DrawRho(Rng& rng) {
   return DyadicUniform(rng, -1.0, 1.0);
 }
 
-B2Instance DrawInstance(NoiseKind kind, Rng& rng) {
+B2Instance DrawInstance(B2NoiseKind kind, Rng& rng) {
   B2Instance in;
   in.kind = kind;
-  const int d = kind == NoiseKind::kCoordinatewiseAnisotropic ? 2 : UniformInt(rng, 1, 4);
-  in.beta_mix = DrawBeta(rng);
-  in.sqrt_kappa = DrawSqrtKappa(rng);
-  in.rho_corr = DrawRho(rng);
+  const int d = kind == B2NoiseKind::kCoordinatewiseAnisotropic ? 2 : UniformInt(rng, 1, 4);
+  in.beta_mix = DrawB2Beta(rng);
+  in.sqrt_kappa = DrawB2SqrtKappa(rng);
+  in.rho_corr = DrawB2Rho(rng);
   in.g = DyadicVector(rng, d, -2.0, 2.0);
   if (Bernoulli(rng, 0.1)) {
     // g = βb: (B.2b)'s brace is tight. β ∈ {1/4, 1/2, 1} keeps b = g/β exact.
@@ -177,19 +177,19 @@ B2Instance DrawInstance(NoiseKind kind, Rng& rng) {
     in.b = DyadicVector(rng, d, -1.0, 1.0);
   }
   switch (kind) {
-    case NoiseKind::kEqualities:
+    case B2NoiseKind::kEqualities:
       in.std_xi = DyadicVector(rng, d, 0.0, 1.0);
       if (Bernoulli(rng, 0.5)) in.std_xi.assign(in.std_xi.size(), in.std_xi[0]);  // isotropic
       if (in.std_xi[0] == 0.0) in.std_xi[0] = 0.5;  // E‖ξ‖² > 0: the correlation is defined
       break;
-    case NoiseKind::kVectorBounds: {
+    case B2NoiseKind::kVectorBounds: {
       // Mass at the corners: E‖ξ‖² at its smallest (1/64) or tight, E‖ζ‖² tight.
       in.std_xi_norm = Bernoulli(rng, 0.3) ? 0.125 : DyadicUniform(rng, 0.125, 1.0, 12);
       const double v = Bernoulli(rng, 0.3) ? 1.0 : DyadicUniform(rng, 0.125, 1.0, 12);
       in.std_zeta_norm = in.sqrt_kappa * v;  // E‖ζ‖² = κ v² ≤ κσ²
       break;
     }
-    case NoiseKind::kCoordinatewiseAnisotropic:
+    case B2NoiseKind::kCoordinatewiseAnisotropic:
       // t ∈ [2^-10, 1 − 2^-10]: every coordinate has positive variance.
       in.t_xi = DyadicUniform(rng, 1.0 / 1024, 1.0 - 1.0 / 1024, 12);
       in.t_zeta = DyadicUniform(rng, 1.0 / 1024, 1.0 - 1.0 / 1024, 12);
@@ -199,7 +199,7 @@ B2Instance DrawInstance(NoiseKind kind, Rng& rng) {
   return in;
 }
 
-nlohmann::json InstanceJson(const B2Instance& in, const B2Sides& s) {
+nlohmann::json B2InstanceJson(const B2Instance& in, const B2Sides& s) {
   nlohmann::json j = {{"g", in.g},
                       {"b", in.b},
                       {"beta_mix", in.beta_mix},
@@ -211,11 +211,11 @@ nlohmann::json InstanceJson(const B2Instance& in, const B2Sides& s) {
   for (double x : in.b) b_sq += x * x;
   j["B2"] = b_sq;  // B_t² = ‖b_t‖² (exact: few-bit components)
   switch (in.kind) {
-    case NoiseKind::kEqualities:
+    case B2NoiseKind::kEqualities:
       j["noise"] = "coordinatewise equalities: std_zeta_j = sqrt_kappa std_xi_j, Corr_j = rho";
       j["std_xi"] = in.std_xi;
       break;
-    case NoiseKind::kVectorBounds:
+    case B2NoiseKind::kVectorBounds:
       j["noise"] =
           "vector moments: E|xi|^2 = std_xi_norm^2 <= sigma2, E|zeta|^2 = std_zeta_norm^2 <= "
           "kappa sigma2, E<xi,zeta> = rho std_xi_norm std_zeta_norm (e.g. xi = std_xi_norm e u, "
@@ -224,7 +224,7 @@ nlohmann::json InstanceJson(const B2Instance& in, const B2Sides& s) {
       j["std_xi_norm"] = in.std_xi_norm;
       j["std_zeta_norm"] = in.std_zeta_norm;
       break;
-    case NoiseKind::kCoordinatewiseAnisotropic: {
+    case B2NoiseKind::kCoordinatewiseAnisotropic: {
       j["noise"] =
           "d = 2, std_xi = ((1-t_xi^2), 2 t_xi)/(1+t_xi^2), std_zeta = sqrt_kappa ((1-t_zeta^2), "
           "2 t_zeta)/(1+t_zeta^2), Corr(xi_j, zeta_j) = rho for j = 1, 2; E|xi|^2 = 1 = sigma2, "
@@ -241,14 +241,14 @@ nlohmann::json InstanceJson(const B2Instance& in, const B2Sides& s) {
   return j;
 }
 
-bool Exceeds(const Rational& excess) {
-  return excess > Exact(kTol);
+bool B2Exceeds(const Rational& excess) {
+  return excess > Exact(kB2Tol);
 }
 
 // One reading's run over n instances of one noise kind.
 struct ReadingRun {
   int n = 0;
-  int violations = 0;             // (B.2a) fails by more than kTol
+  int violations = 0;             // (B.2a) fails by more than kB2Tol
   int violations_rho_nonneg = 0;  // of which with ρ ≥ 0
   int equalities = 0;             // E‖d‖² = rhs exactly
   int brace_failures = 0;         // (B.2b) or (B.2c) fails
@@ -258,16 +258,16 @@ struct ReadingRun {
   B2Sides worst_sides;
 };
 
-ReadingRun Run(NoiseKind kind, int n, Rng& rng) {
+ReadingRun RunB2Reading(B2NoiseKind kind, int n, Rng& rng) {
   ReadingRun run;
   run.n = n;
   bool first = true;
   for (int i = 0; i < n; ++i) {
     const B2Instance in = DrawInstance(kind, rng);
-    const B2Sides s = Evaluate(in);
+    const B2Sides s = EvaluateB2(in);
     const Rational excess = s.second_moment - s.rhs();  // (B.2a): ≤ 0 claimed
     if (excess == 0) ++run.equalities;
-    if (Exceeds(excess)) {
+    if (B2Exceeds(excess)) {
       ++run.violations;
       if (in.rho_corr >= 0) ++run.violations_rho_nonneg;
     }
@@ -286,13 +286,14 @@ ReadingRun Run(NoiseKind kind, int n, Rng& rng) {
   return run;
 }
 
-ReadingReport Report(const std::string& name, const ReadingRun& run) {
+ReadingReport B2ReadingReport(const std::string& name, const ReadingRun& run) {
   ReadingReport r;
   r.name = name;
-  r.verdict = run.violations > 0 && Exceeds(run.worst_excess) ? Verdict::kRefuted : Verdict::kHolds;
+  r.verdict =
+      run.violations > 0 && B2Exceeds(run.worst_excess) ? Verdict::kRefuted : Verdict::kHolds;
   if (r.verdict == Verdict::kRefuted) {
     r.counterexample = Witness{
-        InstanceJson(*run.worst, run.worst_sides), ToDouble(run.worst_sides.second_moment),
+        B2InstanceJson(*run.worst, run.worst_sides), ToDouble(run.worst_sides.second_moment),
         ToDouble(run.worst_sides.rhs()), "<=",
         fmt::format("lhs = E|d|^2 = |g + beta b|^2 + tr Cov(d), tr Cov(d) = (1-beta)^2 E|xi|^2 + "
                     "beta^2 E|zeta|^2 + 2 beta (1-beta) E<xi,zeta> = {:.17g} (exact); rhs = |g + "
@@ -309,7 +310,7 @@ ReadingReport Report(const std::string& name, const ReadingRun& run) {
 }
 
 ClaimReport AuditB2(const AuditContext& ctx) {
-  Rng rng(ctx.seed + kSeedOffset);
+  Rng rng(ctx.seed + claim_seed::kB2);
   const int n = ctx.Cases(6000, 60000);
 
   ClaimReport report;
@@ -322,18 +323,18 @@ ClaimReport AuditB2(const AuditContext& ctx) {
       "<= B_t.";
   report.tests = {"properties/b2_second_moment_prop.cc", "tests/theory/claim_b2_test.cc"};
 
-  const ReadingRun re = Run(NoiseKind::kEqualities, n, rng);
-  const ReadingRun rv = Run(NoiseKind::kVectorBounds, n, rng);
-  const ReadingRun rc = Run(NoiseKind::kCoordinatewiseAnisotropic, n, rng);
-  ReadingReport r_e = Report(
+  const ReadingRun re = RunB2Reading(B2NoiseKind::kEqualities, n, rng);
+  const ReadingRun rv = RunB2Reading(B2NoiseKind::kVectorBounds, n, rng);
+  const ReadingRun rc = RunB2Reading(B2NoiseKind::kCoordinatewiseAnisotropic, n, rng);
+  ReadingReport r_e = B2ReadingReport(
       "RE: (A2) with equalities, coordinatewise (std zeta_j = sqrt(kappa) std xi_j, Corr_j = "
       "rho, sigma^2 = E|xi|^2)",
       re);
-  ReadingReport r_v = Report(
+  ReadingReport r_v = B2ReadingReport(
       "RV: (A2) as written, bounds (E|xi|^2 <= sigma^2, E|zeta|^2 <= kappa sigma^2), vector "
       "correlation E<xi,zeta> = rho sqrt(E|xi|^2 E|zeta|^2)",
       rv);
-  ReadingReport r_c = Report(
+  ReadingReport r_c = B2ReadingReport(
       "RC: (A2) with equalities E|xi|^2 = sigma^2, E|zeta|^2 = kappa sigma^2, correlation "
       "coordinatewise Corr(xi_j, zeta_j) = rho, anisotropic, d = 2",
       rc);

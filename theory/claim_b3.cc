@@ -45,6 +45,7 @@
 #include "core/rng.h"
 #include "theory/app_b_moments.h"
 #include "theory/claim.h"
+#include "theory/claim_seed.h"
 #include "theory/smooth_objective.h"
 
 namespace mnemo::theory {
@@ -64,9 +65,8 @@ using Eigen::Index;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-constexpr std::uint64_t kSeedOffset = 0xB3B3;  // per-claim stream: AuditContext::seed + this
-constexpr double kRelTol = 1e-9;               // double-evaluated violations must exceed this
-constexpr double kExactTol = 1e-9;             // exact violations must exceed this (absolute)
+constexpr double kRelTol = 1e-9;    // double-evaluated violations must exceed this
+constexpr double kExactTol = 1e-9;  // exact violations must exceed this (absolute)
 
 // ------------------------------------------------------------------------------------------------
 // The right side of (18) and its variants, from the numbers of one run.
@@ -105,13 +105,13 @@ struct Tally {
 // ------------------------------------------------------------------------------------------------
 // Quadratics with bounded noise, exact second moments.
 
-enum class NoiseKind { kNone, kEqualities, kVectorBounds, kCoordinatewise };
+enum class B3NoiseKind { kNone, kEqualities, kVectorBounds, kCoordinatewise };
 
 struct QuadInstance {
-  QuadInstance(int orientation_in, NoiseKind kind_in, QuadraticObjective objective_in)
+  QuadInstance(int orientation_in, B3NoiseKind kind_in, QuadraticObjective objective_in)
       : orientation(orientation_in), kind(kind_in), objective(std::move(objective_in)) {}
   int orientation = 1;  // +1: ascent θ + ηd on J = −½uᵀHu (sup J = 0); −1: descent θ − ηd on −J
-  NoiseKind kind = NoiseKind::kNone;
+  B3NoiseKind kind = B3NoiseKind::kNone;
   QuadraticObjective objective;  // J(θ) = −½(θ − θ*)ᵀH(θ − θ*), H ⪰ 0, L = λ_max(H)
   VectorXd theta0;
   double eta = 0, beta = 0;
@@ -188,11 +188,11 @@ QuadRun RunQuadratic(const QuadInstance& in) {
   return run;
 }
 
-double LogUniform(Rng& rng, double lo, double hi) {
+double B3LogUniform(Rng& rng, double lo, double hi) {
   return lo * std::exp(std::log(hi / lo) * rng.Uniform01());
 }
 
-VectorXd Gaussian(Index d, Rng& rng) {
+VectorXd B3GaussianVector(Index d, Rng& rng) {
   VectorXd v(d);
   for (Index i = 0; i < d; ++i) v(i) = rng.Normal();
   return v;
@@ -222,43 +222,43 @@ double DrawRhoD(Rng& rng) {
 double DrawSqrtKappaD(Rng& rng) {
   const double u = rng.Uniform01();
   if (u < 0.1) return 0.0;
-  if (u < 0.4) return 1.0 - LogUniform(rng, 1e-6, 1e-2);
+  if (u < 0.4) return 1.0 - B3LogUniform(rng, 1e-6, 1e-2);
   return rng.Uniform01() * (1.0 - 1e-6);
 }
 
-QuadInstance DrawQuadInstance(int orientation, NoiseKind kind, Rng& rng) {
+QuadInstance DrawQuadInstance(int orientation, B3NoiseKind kind, Rng& rng) {
   const Index d = UniformInt(rng, 1, 4);
   const double L = 0.5 + 3.5 * rng.Uniform01();
   VectorXd lambda(d);
   for (Index i = 0; i < d; ++i) lambda(i) = Bernoulli(rng, 0.25) ? 0.0 : L * rng.Uniform01();
   lambda(UniformInt(rng, 0, static_cast<int>(d) - 1)) = L;  // λ_max(H) = L exactly
-  const VectorXd theta_star = Gaussian(d, rng);
+  const VectorXd theta_star = B3GaussianVector(d, rng);
   QuadInstance in(orientation, kind, QuadraticWithSpectrum(lambda, theta_star, rng));
   in.eta = (Bernoulli(rng, 0.5) ? 1.0 : rng.Uniform01()) / (2.0 * L);
   if (in.eta <= 0) in.eta = 1.0 / (2.0 * L);
   in.beta = DrawBetaD(rng);
   in.T = Bernoulli(rng, 0.25) ? UniformInt(rng, 1, 5)
-                              : static_cast<int>(std::lround(LogUniform(rng, 1.0, 200.0)));
+                              : static_cast<int>(std::lround(B3LogUniform(rng, 1.0, 200.0)));
   in.sqrt_kappa = DrawSqrtKappaD(rng);
   in.rho = DrawRhoD(rng);
-  const double noise_scale = LogUniform(rng, 1e-2, 3.0);
+  const double noise_scale = B3LogUniform(rng, 1e-2, 3.0);
   // Bias b_t = B_t u_t: none, constant, or varying, in a fixed or a varying direction.
   const int bias_mode = UniformInt(rng, 0, 2);
-  const double B = LogUniform(rng, 1e-3, 2.0);
-  const VectorXd fixed_dir = Gaussian(d, rng).normalized();
+  const double B = B3LogUniform(rng, 1e-3, 2.0);
+  const VectorXd fixed_dir = B3GaussianVector(d, rng).normalized();
   in.bias.assign(in.T, VectorXd::Zero(d));
   for (int t = 0; t < in.T && bias_mode > 0; ++t) {
     const double Bt = bias_mode == 1 ? B : B * rng.Uniform01();
-    in.bias[t] = Bt * (Bernoulli(rng, 0.5) ? fixed_dir : Gaussian(d, rng).normalized());
+    in.bias[t] = Bt * (Bernoulli(rng, 0.5) ? fixed_dir : B3GaussianVector(d, rng).normalized());
   }
   in.M_xi = MatrixXd::Zero(d, 2 * d);
   in.M_zeta = MatrixXd::Zero(d, 2 * d);
   const double rho_perp = std::sqrt(std::max(0.0, 1.0 - in.rho * in.rho));
   switch (kind) {
-    case NoiseKind::kNone:
+    case B3NoiseKind::kNone:
       in.sigma2 = 0.0;  // ξ = ζ = 0: (A2) holds with σ² = 0, any κ, ρ vacuous
       break;
-    case NoiseKind::kEqualities: {
+    case B3NoiseKind::kEqualities: {
       // ξ = QDε₁, ζ = √κ QD(ρε₁ + √(1−ρ²)ε₂): E‖ξ‖² = σ², E‖ζ‖² = κσ², E⟨ξ,ζ⟩ = ρ√κσ².
       VectorXd p(d);
       for (Index i = 0; i < d; ++i) p(i) = noise_scale * rng.Uniform01();
@@ -273,7 +273,7 @@ QuadInstance DrawQuadInstance(int orientation, NoiseKind kind, Rng& rng) {
       in.sigma2 = X.squaredNorm();
       break;
     }
-    case NoiseKind::kVectorBounds: {
+    case B3NoiseKind::kVectorBounds: {
       // General (ξ, ζ) = (Xε₁, Yε₁ + Zε₂), σ² ≥ E‖ξ‖², κσ² ≥ E‖ζ‖², ρ = E⟨ξ,ζ⟩/√(E‖ξ‖²E‖ζ‖²).
       MatrixXd X = noise_scale * GaussianMatrix(d, d, rng);
       MatrixXd Y = GaussianMatrix(d, d, rng), Z = GaussianMatrix(d, d, rng);
@@ -285,10 +285,11 @@ QuadInstance DrawQuadInstance(int orientation, NoiseKind kind, Rng& rng) {
         Y = X;  // ρ = +1
         Z.setZero();
       } else if (shape == 3) {
-        X = noise_scale * Gaussian(d, rng) * Gaussian(d, rng).transpose();  // rank one
+        X = noise_scale * B3GaussianVector(d, rng) *
+            B3GaussianVector(d, rng).transpose();  // rank one
       }
-      const double a = X.squaredNorm();                                          // E‖ξ‖²
-      in.sigma2 = a / (Bernoulli(rng, 0.4) ? 1.0 : LogUniform(rng, 1e-3, 1.0));  // σ² ≥ E‖ξ‖²
+      const double a = X.squaredNorm();                                            // E‖ξ‖²
+      in.sigma2 = a / (Bernoulli(rng, 0.4) ? 1.0 : B3LogUniform(rng, 1e-3, 1.0));  // σ² ≥ E‖ξ‖²
       const double b_target = in.sigma2 * in.sqrt_kappa * in.sqrt_kappa *
                               (Bernoulli(rng, 0.4) ? 1.0 : rng.Uniform01());  // E‖ζ‖² ≤ κσ²
       const double yz = Y.squaredNorm() + Z.squaredNorm();
@@ -303,7 +304,7 @@ QuadInstance DrawQuadInstance(int orientation, NoiseKind kind, Rng& rng) {
       in.rho = (a > 0 && b > 0) ? std::clamp(c / std::sqrt(a * b), -1.0, 1.0) : 0.0;
       break;
     }
-    case NoiseKind::kCoordinatewise: {
+    case B3NoiseKind::kCoordinatewise: {
       // ξ = D₁ε₁, ζ = D₂(ρε₁ + √(1−ρ²)ε₂): Corr(ξ_j, ζ_j) = ρ, Σ D₁² = σ², Σ D₂² = κσ².
       VectorXd p(d), q(d);
       for (Index i = 0; i < d; ++i) {
@@ -320,7 +321,7 @@ QuadInstance DrawQuadInstance(int orientation, NoiseKind kind, Rng& rng) {
     }
   }
   // θ₀ − θ*: scaled to the noise level sometimes, so that E‖g_t‖² is near-stationary.
-  in.theta0 = theta_star + LogUniform(rng, 1e-3, 10.0) * Gaussian(d, rng).normalized();
+  in.theta0 = theta_star + B3LogUniform(rng, 1e-3, 10.0) * B3GaussianVector(d, rng).normalized();
   return in;
 }
 
@@ -407,10 +408,10 @@ DetInstance DrawDetInstance(int orientation, Index d, double L, Rng& rng) {
   in.eta = (Bernoulli(rng, 0.5) ? 1.0 : std::max(1e-3, rng.Uniform01())) / (2.0 * L);
   in.beta = DrawBetaD(rng);
   in.T = Bernoulli(rng, 0.25) ? UniformInt(rng, 1, 5)
-                              : static_cast<int>(std::lround(LogUniform(rng, 1.0, 150.0)));
+                              : static_cast<int>(std::lround(B3LogUniform(rng, 1.0, 150.0)));
   in.rule = static_cast<BiasRule>(UniformInt(rng, 0, 2));
-  in.B = LogUniform(rng, 1e-3, 1.0);
-  in.fixed_dir = Gaussian(d, rng).normalized();
+  in.B = B3LogUniform(rng, 1e-3, 1.0);
+  in.fixed_dir = B3GaussianVector(d, rng).normalized();
   return in;
 }
 
@@ -704,7 +705,7 @@ ReadingReport Holding(std::string name, const Tally& tally, const std::string& w
 }
 
 ClaimReport AuditB3(const AuditContext& ctx) {
-  Rng rng(ctx.seed + kSeedOffset);
+  Rng rng(ctx.seed + claim_seed::kB3);
   const int n_quad = ctx.Cases(2000, 20000);  // per orientation
   const int n_det = ctx.Cases(200, 2000);     // per objective family and orientation
   const int n_exact = ctx.Cases(600, 6000);   // per exact family
@@ -721,11 +722,11 @@ ClaimReport AuditB3(const AuditContext& ctx) {
 
   // --- broad families (double) -----------------------------------------------------------------
   Tally r1_broad, r2_broad, r3a, r3b_broad, r3c_broad, r4;
-  const NoiseKind kinds[4] = {NoiseKind::kNone, NoiseKind::kEqualities, NoiseKind::kVectorBounds,
-                              NoiseKind::kCoordinatewise};
+  const B3NoiseKind kinds[4] = {B3NoiseKind::kNone, B3NoiseKind::kEqualities,
+                                B3NoiseKind::kVectorBounds, B3NoiseKind::kCoordinatewise};
   for (int orientation : {+1, -1}) {
     for (int i = 0; i < n_quad; ++i) {
-      const NoiseKind kind = kinds[i % 4];
+      const B3NoiseKind kind = kinds[i % 4];
       const QuadInstance in = DrawQuadInstance(orientation, kind, rng);
       const QuadRun run = RunQuadratic(in);
       BoundTerms tight = run.terms;  // smallest admissible G (holding readings)
@@ -735,9 +736,9 @@ ClaimReport AuditB3(const AuditContext& ctx) {
         r1_broad.Add(run.lhs, run.terms.Rhs(-run.opt_gap, false));
         r4.Add(run.lhs, tight.Rhs(run.opt_gap, true));
       } else {
-        if (kind == NoiseKind::kNone || kind == NoiseKind::kEqualities)
+        if (kind == B3NoiseKind::kNone || kind == B3NoiseKind::kEqualities)
           r3a.Add(run.lhs, tight.Rhs(run.opt_gap, false));
-        if (kind != NoiseKind::kCoordinatewise)
+        if (kind != B3NoiseKind::kCoordinatewise)
           r3b_broad.Add(run.lhs, run.terms.Rhs(run.opt_gap, false));
         else
           r3c_broad.Add(run.lhs, run.terms.Rhs(run.opt_gap, false));
@@ -750,14 +751,14 @@ ClaimReport AuditB3(const AuditContext& ctx) {
     for (int i = 0; i < n_det; ++i) {
       const Index d = UniformInt(rng, 1, 4);
       const Index n = UniformInt(rng, 5, 40);
-      const double l2 = LogUniform(rng, 1e-2, 1.0);
+      const double l2 = B3LogUniform(rng, 1e-2, 1.0);
       const LogisticObjective J(SyntheticLogisticData(n, d, rng), l2);
       // J* = sup J by Newton. Unconverged (‖∇J‖ > 1e-12 at round-off), opt.value is still J at a
       // point, a lower bound of sup J: that shrinks R4's gap J* − J(θ₀) (stricter) and raises
       // R1's J(θ₀) − J* (more lenient), so it never helps a reading pass or fail wrongly.
       const MaximiseResult opt = NewtonMaximise(J, VectorXd::Zero(d));
       DetInstance in = DrawDetInstance(orientation, d, J.SmoothnessConstant(), rng);
-      in.theta0 = opt.theta + LogUniform(rng, 0.05, 5.0) * Gaussian(d, rng).normalized();
+      in.theta0 = opt.theta + B3LogUniform(rng, 0.05, 5.0) * B3GaussianVector(d, rng).normalized();
       const DetRun run = RunDeterministic(J, in);
       const double opt_gap = opt.value - run.j0;  // sup J − J(θ₀) = F(θ₀) − inf F
       // Rigorous G: ‖θ_t‖ ≤ max(‖θ₀‖, (H + βB)/ℓ₂) with H = (1/n)Σ‖x_i‖ ≥ ‖∇ loss‖.
@@ -811,7 +812,7 @@ ClaimReport AuditB3(const AuditContext& ctx) {
   // The corrected bound (χ⁺) on the R3b/R3c witnesses' families, exactly.
   int r4_exact_n = 0, r4_exact_fail = 0;
   {
-    Rng replay(ctx.seed + kSeedOffset + 1);
+    Rng replay(ctx.seed + claim_seed::kB3 + 1);
     for (int i = 0; i < n_exact; ++i) {
       for (int which = 0; which < 2; ++which) {
         const ExactCase c = which == 0 ? ExactR3bCase(replay) : ExactR3cCase(replay);

@@ -40,6 +40,8 @@
 
 #include "core/rng.h"
 #include "theory/claim.h"
+#include "theory/claim_sampling.h"
+#include "theory/claim_seed.h"
 #include "theory/discounted_lqr.h"
 #include "theory/eigen_json.h"
 #include "theory/lqr.h"
@@ -50,8 +52,6 @@ namespace {
 using Eigen::Index;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
-
-constexpr std::uint64_t kSeedOffset = 0xB4B4;  // per-claim stream: AuditContext::seed + this
 
 struct B4Instance {
   DiscountedLqr lqr;
@@ -78,7 +78,7 @@ struct B4Evaluation {
   double eval_error = 0;  // |ΔJ − pdl_middle|: two exact evaluations of one number
 };
 
-B4Evaluation Evaluate(const B4Instance& inst) {
+B4Evaluation EvaluateB4(const B4Instance& inst) {
   const DiscountedLqr& lqr = inst.lqr;
   const double gamma = lqr.gamma;
   const AffinePolicy pi{inst.K, VectorXd::Zero(lqr.m())};
@@ -183,49 +183,38 @@ std::vector<ReadingSpec> CorrectedReadings() {
   };
 }
 
-MatrixXd RandomMatrix(Index rows, Index cols, Rng& rng) {
-  MatrixXd m(rows, cols);
-  for (Index j = 0; j < cols; ++j)
-    for (Index i = 0; i < rows; ++i) m(i, j) = rng.Normal();
-  return m;
-}
-
 VectorXd RandomUnit(Index n, Rng& rng) {
-  VectorXd v = RandomMatrix(n, 1, rng);
-  while (v.norm() < 1e-3) v = RandomMatrix(n, 1, rng);
+  VectorXd v = claim_sampling::RandomMatrix(n, 1, rng);
+  while (v.norm() < 1e-3) v = claim_sampling::RandomMatrix(n, 1, rng);
   return v / v.norm();
-}
-
-double LogUniform(double lo, double hi, Rng& rng) {
-  return lo * std::pow(hi / lo, rng.Uniform01());
 }
 
 // A random instance near the boundary of the lemma's regime: ρ(A − BK) up to 0.99 and γ up to
 // 0.995 (where d^{π+δ} and d^π differ most), v half the time the top eigenvector of H (where the
 // Taylor bound of the proof is tight), λ log-uniform over four decades.
-B4Instance RandomInstance(Rng& rng) {
+B4Instance RandomB4Instance(Rng& rng) {
   const Index n = 1 + static_cast<Index>(rng.Uniform01() * 3);  // 1..3
   const Index m = 1 + static_cast<Index>(rng.Uniform01() * 2);  // 1..2
   B4Instance inst;
   DiscountedLqr& lqr = inst.lqr;
-  MatrixXd A = RandomMatrix(n, n, rng) / std::sqrt(static_cast<double>(n));
-  lqr.B = RandomMatrix(n, m, rng);
-  MatrixXd K = RandomMatrix(m, n, rng) * 0.5;
+  MatrixXd A = claim_sampling::RandomMatrix(n, n, rng) / std::sqrt(static_cast<double>(n));
+  lqr.B = claim_sampling::RandomMatrix(n, m, rng);
+  MatrixXd K = claim_sampling::RandomMatrix(m, n, rng) * 0.5;
   // Scale A and K together: A − BK scales by the same factor, so ρ(A − BK) hits its target.
   const double target = 0.2 + 0.79 * rng.Uniform01();
   const double rho = std::max(SpectralRadius(A - lqr.B * K), 1e-6);
   lqr.A = A * (target / rho);
   inst.K = K * (target / rho);
-  const MatrixXd Mq = RandomMatrix(n, n, rng);
+  const MatrixXd Mq = claim_sampling::RandomMatrix(n, n, rng);
   lqr.Q = Mq.transpose() * Mq + 0.1 * MatrixXd::Identity(n, n);
-  const MatrixXd Mr = RandomMatrix(m, m, rng);
+  const MatrixXd Mr = claim_sampling::RandomMatrix(m, m, rng);
   lqr.R = Mr.transpose() * Mr + 0.1 * MatrixXd::Identity(m, m);
-  lqr.gamma = 1.0 - LogUniform(0.005, 0.5, rng);  // γ ∈ [0.5, 0.995]
-  lqr.x0_mean = RandomMatrix(n, 1, rng);
+  lqr.gamma = 1.0 - claim_sampling::LogUniform(0.005, 0.5, rng);  // γ ∈ [0.5, 0.995]
+  lqr.x0_mean = claim_sampling::RandomMatrix(n, 1, rng);
   if (rng.Uniform01() < 0.5) {
     lqr.x0_cov = MatrixXd::Zero(n, n);  // deterministic start
   } else {
-    const MatrixXd Ms = RandomMatrix(n, n, rng);
+    const MatrixXd Ms = claim_sampling::RandomMatrix(n, n, rng);
     lqr.x0_cov = 0.5 * Ms * Ms.transpose();
   }
   if (rng.Uniform01() < 0.5) {
@@ -236,7 +225,7 @@ B4Instance RandomInstance(Rng& rng) {
   } else {
     inst.v = RandomUnit(m, rng);
   }
-  inst.lambda = LogUniform(1e-4, 1.0, rng);
+  inst.lambda = claim_sampling::LogUniform(1e-4, 1.0, rng);
   inst.beta_mix = 0.05 + 0.95 * rng.Uniform01();
   return inst;
 }
@@ -261,7 +250,7 @@ B4Instance CanonicalInstance() {
 
 // For (B.4c): point v up the gradient on average and put λ at s times the paper's bound.
 std::optional<B4Instance> AtSufficientBound(B4Instance inst, double s) {
-  B4Evaluation e = Evaluate(inst);
+  B4Evaluation e = EvaluateB4(inst);
   if (std::abs(e.align) < 1e-8) return std::nullopt;
   if (e.align < 0) {
     inst.v = -inst.v;
@@ -272,7 +261,7 @@ std::optional<B4Instance> AtSufficientBound(B4Instance inst, double s) {
   return inst;
 }
 
-nlohmann::json InstanceJson(const B4Instance& inst, const B4Evaluation& e) {
+nlohmann::json B4InstanceJson(const B4Instance& inst, const B4Evaluation& e) {
   return {{"A", MatrixJson(inst.lqr.A)},
           {"B", MatrixJson(inst.lqr.B)},
           {"Q", MatrixJson(inst.lqr.Q)},
@@ -318,7 +307,7 @@ ReadingReport RunReading(const ReadingSpec& spec,
       ++violations;
       if (!report.counterexample) {
         Witness w;
-        w.values = InstanceJson(instances[i], evals[i]);
+        w.values = B4InstanceJson(instances[i], evals[i]);
         w.values["tolerance"] = s.tol;
         w.lhs = s.lhs;
         w.rhs = s.rhs;
@@ -350,13 +339,13 @@ ClaimReport AuditB4(const AuditContext& ctx) {
       "E_s[|gbar_t(s)| cos theta_t(s)] is a sufficient condition for improvement.";
   report.tests = {"properties/b4_pdl_prop.cc", "tests/theory/claim_b4_test.cc"};
 
-  Rng rng(ctx.seed + kSeedOffset);
+  Rng rng(ctx.seed + claim_seed::kB4);
   const int n_cases = ctx.Cases(2000, 50000);
 
   // (B.4a) instances: the canonical witness, then random ones.
   std::vector<B4Instance> first;
   first.push_back(CanonicalInstance());
-  while (static_cast<int>(first.size()) < n_cases + 1) first.push_back(RandomInstance(rng));
+  while (static_cast<int>(first.size()) < n_cases + 1) first.push_back(RandomB4Instance(rng));
   // (B.4c) instances: λ at s ∈ [1/2, 1] times the paper's sufficient bound; canonical first
   // (the canonical LQR with v flipped to the ascent direction, λ exactly at the bound).
   std::vector<B4Instance> sufficient;
@@ -366,8 +355,8 @@ ClaimReport AuditB4(const AuditContext& ctx) {
     if (auto c = AtSufficientBound(first[i], s)) sufficient.push_back(*c);
   }
   std::vector<B4Evaluation> first_eval, sufficient_eval;
-  for (const B4Instance& inst : first) first_eval.push_back(Evaluate(inst));
-  for (const B4Instance& inst : sufficient) sufficient_eval.push_back(Evaluate(inst));
+  for (const B4Instance& inst : first) first_eval.push_back(EvaluateB4(inst));
+  for (const B4Instance& inst : sufficient) sufficient_eval.push_back(EvaluateB4(inst));
 
   const std::string note_a =
       "lhs = J(pi + lambda v) - J(pi) in the reading; rhs = lambda E_{d^pi}<grad_a Q^pi, v> - "

@@ -30,6 +30,7 @@
 #include "reference/gaussian_w2.h"
 #include "theory/appendix_c_common.h"
 #include "theory/claim.h"
+#include "theory/claim_seed.h"
 
 namespace mnemo::theory {
 namespace {
@@ -37,13 +38,11 @@ namespace {
 using appendix_c::RelativeExcess;
 using appendix_c::Violates;
 
-constexpr std::uint64_t kSeedOffset = 0xB5;
-
-DiagGaussian Gaussian(const Eigen::VectorXd& mean, const Eigen::VectorXd& std) {
+DiagGaussian B5Gaussian(const Eigen::VectorXd& mean, const Eigen::VectorXd& std) {
   return DiagGaussian{mean, std};
 }
 DiagGaussian Gaussian1D(double m, double s) {
-  return Gaussian(Eigen::VectorXd::Constant(1, m), Eigen::VectorXd::Constant(1, s));
+  return B5Gaussian(Eigen::VectorXd::Constant(1, m), Eigen::VectorXd::Constant(1, s));
 }
 
 nlohmann::json GaussianJson(const DiagGaussian& g) {
@@ -126,7 +125,7 @@ std::vector<Pair> BuildPairs(const AuditContext& context, Rng& rng) {
       // kind 0: equal stds (equality along jmax); kind 1: stds off by a relative 10^-k.
       std_a(j) = kind == 0 ? std_b(j) : std_b(j) * std::exp(perturb * rng.Normal());
     }
-    pairs.push_back({Gaussian(mean_a, std_a), Gaussian(mean_b, std_b)});
+    pairs.push_back({B5Gaussian(mean_a, std_a), B5Gaussian(mean_b, std_b)});
   }
   return pairs;
 }
@@ -212,7 +211,7 @@ ReadingReport AuditFirstArgumentStd(const std::vector<Pair>& pairs) {
 }
 
 ClaimReport AuditB5(const AuditContext& context) {
-  Rng rng(context.seed + kSeedOffset);
+  Rng rng(context.seed + claim_seed::kB5);
   ClaimReport report;
   report.id = "B5";
   report.title = "(B5): transport–entropy control W₂² ≤ c_TE KL for diagonal Gaussians";

@@ -28,6 +28,7 @@
 #include "reference/gaussian_w2.h"
 #include "theory/appendix_c_common.h"
 #include "theory/claim.h"
+#include "theory/claim_seed.h"
 #include "theory/gaussian_policy_family.h"
 #include "theory/memory_operator.h"
 
@@ -38,9 +39,6 @@ using appendix_c::OneState;
 using appendix_c::PolicyJson;
 using appendix_c::RelativeExcess;
 using appendix_c::Violates;
-
-constexpr std::uint64_t kSeedOffset = 0xC1;
-constexpr double kLambdas[] = {0.01, 0.1, 1.0, 10.0, 100.0};
 
 struct PairCase {
   GaussianPolicyTable memory;    // ν
@@ -55,7 +53,7 @@ struct PairValue {
   GaussianPolicyTable m_pi, m_pi_prime;
 };
 
-PairValue Evaluate(const PairCase& c, ProxKL direction) {
+PairValue EvaluateC1(const PairCase& c, ProxKL direction) {
   PairValue v;
   v.m_pi = MemoryOperator(c.pi, c.memory, c.lambda, direction);              // M_π[π]
   v.m_pi_prime = MemoryOperator(c.pi_prime, c.memory, c.lambda, direction);  // M_π[π']
@@ -64,7 +62,7 @@ PairValue Evaluate(const PairCase& c, ProxKL direction) {
   return v;
 }
 
-Witness MakeWitness(const PairCase& c, ProxKL direction, const PairValue& v) {
+Witness MakeC1Witness(const PairCase& c, ProxKL direction, const PairValue& v) {
   Witness w;
   w.values = {{"kl", ToString(direction)},
               {"lambda_prox", c.lambda},
@@ -91,9 +89,9 @@ PairCase CleanCase() {
   return {OneState(0.5, 0.7), OneState(0.0, 1.0), OneState(1.0, 1.0), 10.0, "clean mean shift"};
 }
 
-std::vector<PairCase> BuildCases(const AuditContext& context, Rng& rng) {
+std::vector<PairCase> BuildC1Cases(const AuditContext& context, Rng& rng) {
   std::vector<PairCase> cases;
-  for (const double lambda : kLambdas) {
+  for (const double lambda : appendix_c::kLambdaGrid) {
     // Mean shifts of the anchor (a = λ/(2s² + λ) → 1 as s → 0).
     for (const double s : {1.0, 0.1, 0.01})
       cases.push_back({OneState(0.5, 0.7), OneState(0.0, s), OneState(1.0, s), lambda,
@@ -136,7 +134,7 @@ ReadingReport AuditDirection(ProxKL direction,
   double worst_ratio = 0.0, worst_excess = -std::numeric_limits<double>::infinity();
   std::size_t worst = 0;
   for (std::size_t i = 0; i < cases.size(); ++i) {
-    const PairValue v = Evaluate(cases[i], direction);
+    const PairValue v = EvaluateC1(cases[i], direction);
     const double scale =
         appendix_c::ParameterScale({&cases[i].pi, &cases[i].pi_prime, &v.m_pi, &v.m_pi_prime});
     if (appendix_c::ViolatesWithFloor(v.lhs, v.rhs, scale)) ++violations;
@@ -148,12 +146,12 @@ ReadingReport AuditDirection(ProxKL direction,
     }
   }
   const PairCase clean = CleanCase();
-  const PairValue clean_value = Evaluate(clean, direction);
+  const PairValue clean_value = EvaluateC1(clean, direction);
   if (Violates(clean_value.lhs, clean_value.rhs)) {
     ++violations;
-    r.counterexample = MakeWitness(clean, direction, clean_value);
+    r.counterexample = MakeC1Witness(clean, direction, clean_value);
   } else if (violations > 0) {
-    r.counterexample = MakeWitness(cases[worst], direction, Evaluate(cases[worst], direction));
+    r.counterexample = MakeC1Witness(cases[worst], direction, EvaluateC1(cases[worst], direction));
   }
   r.verdict = violations > 0 ? Verdict::kRefuted : Verdict::kHolds;
   *worst_ratio_out = worst_ratio;
@@ -189,11 +187,11 @@ ReadingReport AuditTie() {
   }
   const GaussianPolicyTable pi = OneState(lo, anchor_std), pi_prime = OneState(hi, anchor_std);
   const PairCase c{memory, pi, pi_prime, lambda, "tie of the reverse prox"};
-  const PairValue v = Evaluate(c, ProxKL::kReverse);
+  const PairValue v = EvaluateC1(c, ProxKL::kReverse);
   const double anchor_gap = StateAveragedW2(pi, pi_prime);
   r.verdict = Violates(v.lhs, v.rhs) ? Verdict::kRefuted : Verdict::kHolds;
   if (r.verdict == Verdict::kRefuted) {
-    r.counterexample = MakeWitness(c, ProxKL::kReverse, v);
+    r.counterexample = MakeC1Witness(c, ProxKL::kReverse, v);
     r.counterexample->note +=
         "; the two anchors differ by < 2e-9 in mean and straddle the tie between the narrow and "
         "the wide local minimum, so M_π is discontinuous in the anchor: no finite γ_M exists";
@@ -219,7 +217,7 @@ ReadingReport AuditRemarkTwo() {
     std::vector<double> modulus;
     for (const double lambda : lambdas) {
       const PairCase c{OneState(0.5, 0.7), OneState(0.0, 1.0), OneState(h, 1.0), lambda, ""};
-      const PairValue v = Evaluate(c, direction);
+      const PairValue v = EvaluateC1(c, direction);
       modulus.push_back(v.lhs / h);  // W₂(M[π], M[π'])/W₂(π, π')
     }
     table += fmt::format("{}{}: {:.6g}", table.empty() ? "" : "; ", ToString(direction),
@@ -300,7 +298,7 @@ ReadingReport AuditCorrected(const AuditContext& context, Rng& rng) {
 }
 
 ClaimReport AuditC1(const AuditContext& context) {
-  Rng rng(context.seed + kSeedOffset);
+  Rng rng(context.seed + claim_seed::kC1);
   ClaimReport report;
   report.id = "C.1";
   report.title = "Lemma C.1: M_π contracts with γ_M = 1/(1+λ) up to the retrieval error";
@@ -308,7 +306,7 @@ ClaimReport AuditC1(const AuditContext& context) {
       "Under (B2)–(B5), for any two policies π, π': W̄₂(M_π[π], M_π[π']) ≤ γ_M W̄₂(π, π') + c₁ε_t, "
       "γ_M = 1/(1+λ) < 1, with M_π(·|s) ∈ argmin_{π'} W₂²(π'(·|s), ν_t(·|s)) + λ KL(π_t(·|s) ‖ "
       "π'(·|s)); remark (ii): larger λ makes M_π more contractive.";
-  const std::vector<PairCase> cases = BuildCases(context, rng);
+  const std::vector<PairCase> cases = BuildC1Cases(context, rng);
   double worst_reverse = 0.0, worst_forward = 0.0;
   ReadingReport reverse = AuditDirection(ProxKL::kReverse, cases, &worst_reverse);
   ReadingReport forward = AuditDirection(ProxKL::kForward, cases, &worst_forward);

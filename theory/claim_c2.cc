@@ -26,6 +26,7 @@
 #include "reference/gaussian_prox.h"
 #include "theory/appendix_c_common.h"
 #include "theory/claim.h"
+#include "theory/claim_seed.h"
 #include "theory/gaussian_mixture_w2.h"
 #include "theory/gaussian_policy_family.h"
 #include "theory/memory_operator.h"
@@ -37,9 +38,6 @@ using appendix_c::OneState;
 using appendix_c::PolicyJson;
 using appendix_c::RelativeExcess;
 using appendix_c::Violates;
-
-constexpr std::uint64_t kSeedOffset = 0xC2;
-constexpr double kLambdas[] = {0.01, 0.1, 1.0, 10.0, 100.0};
 
 struct PhiCase {
   GaussianPolicyTable target;  // π*, the fixed point of T
@@ -71,7 +69,7 @@ PhiParts Parts(const PhiCase& c, ProxKL direction) {
 }
 
 // 1 + the largest parameter of the policies involved (rounding floor of the comparisons).
-double Scale(const PhiCase& c, const PhiParts& p) {
+double C2Scale(const PhiCase& c, const PhiParts& p) {
   return appendix_c::ParameterScale(
       {&c.pi, &c.pi_prime, &p.t_pi, &p.t_pi_prime, &p.m_pi, &p.m_pi_prime});
 }
@@ -111,7 +109,7 @@ double MixtureLhsQuadrature(const PhiCase& c, const PhiParts& p) {
   return std::sqrt(sum / static_cast<double>(c.pi.num_states()));
 }
 
-Witness MakeWitness(
+Witness MakeC2Witness(
     const PhiCase& c, ProxKL direction, const PhiParts& p, bool mixture, double lhs, double rhs) {
   Witness w;
   w.values = {{"reading", mixture ? "mixture" : "interpolation"},
@@ -174,10 +172,10 @@ PhiCase CleanMixtureCase() {
           "separated components"};
 }
 
-std::vector<PhiCase> BuildCases(const AuditContext& context, Rng& rng, Eigen::Index action_dim) {
+std::vector<PhiCase> BuildC2Cases(const AuditContext& context, Rng& rng, Eigen::Index action_dim) {
   std::vector<PhiCase> cases;
   const int n = context.Cases(60, 600);
-  for (const double lambda : kLambdas)
+  for (const double lambda : appendix_c::kLambdaGrid)
     for (int k = 0; k < n; ++k) {
       const double scale = std::pow(10.0, 3.0 * rng.Uniform01() - 1.5);  // overall length scale
       PhiCase c;
@@ -217,7 +215,7 @@ ReadingReport AuditReading(ProxKL direction,
   for (const PhiCase& c : cases) {
     const PhiParts p = Parts(c, direction);
     const double lhs = lhs_of(c, p), rhs = StatedBound(c, p);
-    if (appendix_c::ViolatesWithFloor(lhs, rhs, Scale(c, p))) ++violations;
+    if (appendix_c::ViolatesWithFloor(lhs, rhs, C2Scale(c, p))) ++violations;
     if (RelativeExcess(lhs, rhs) > worst_excess) {
       worst_excess = RelativeExcess(lhs, rhs);
       worst_ratio = lhs / rhs;
@@ -229,7 +227,7 @@ ReadingReport AuditReading(ProxKL direction,
   const bool c1_holds_on_pair = !Violates(p.w2_m, p.w2_pi / (1.0 + clean.lambda));
   if (Violates(lhs, rhs)) {
     ++violations;
-    r.counterexample = MakeWitness(clean, direction, p, mixture, lhs, rhs);
+    r.counterexample = MakeC2Witness(clean, direction, p, mixture, lhs, rhs);
   }
   r.verdict = violations > 0 ? Verdict::kRefuted : Verdict::kHolds;
   *worst_ratio_out = worst_ratio;
@@ -256,7 +254,7 @@ ReadingReport AuditCorrectedInterpolation(const std::vector<PhiCase>& cases) {
       const double lhs = InterpolationLhs(c, p);
       const double rhs = (1.0 - c.eta) * c.gamma_t * p.w2_pi + c.eta * p.w2_m;
       ++checked;
-      if (appendix_c::ViolatesWithFloor(lhs, rhs, Scale(c, p))) ++violations;
+      if (appendix_c::ViolatesWithFloor(lhs, rhs, C2Scale(c, p))) ++violations;
       tightest = std::max(tightest, RelativeExcess(lhs, rhs));
     }
   r.verdict = violations > 0 ? Verdict::kRefuted : Verdict::kHolds;
@@ -313,7 +311,7 @@ ReadingReport AuditCorrectedMixture(const AuditContext& context, Rng& rng) {
 }
 
 ClaimReport AuditC2(const AuditContext& context) {
-  Rng rng(context.seed + kSeedOffset);
+  Rng rng(context.seed + claim_seed::kC2);
   ClaimReport report;
   report.id = "C.2";
   report.title = "Lemma C.2: Φ_η = (1−η)T + ηM_π is a pseudo-contraction";
@@ -321,8 +319,8 @@ ClaimReport AuditC2(const AuditContext& context) {
       "Let Φ_η = (1−η)T + ηM_π. Under (B2)–(B6), W̄₂(Φ_η π, Φ_η π') ≤ [(1−η)γ_T + ηγ_M] W̄₂(π, π') "
       "+ c₁ηε_t (with γ_M = 1/(1+λ) from Lemma C.1); proof: convexity of W̄₂ and contractivity of "
       "T and M_π.";
-  const std::vector<PhiCase> cases_2d = BuildCases(context, rng, 2);
-  const std::vector<PhiCase> cases_1d = BuildCases(context, rng, 1);
+  const std::vector<PhiCase> cases_2d = BuildC2Cases(context, rng, 2);
+  const std::vector<PhiCase> cases_1d = BuildC2Cases(context, rng, 1);
   double worst[4] = {0.0, 0.0, 0.0, 0.0};
   ReadingReport interp_rev = AuditReading(ProxKL::kReverse, false, cases_2d, &worst[0]);
   ReadingReport interp_fwd = AuditReading(ProxKL::kForward, false, cases_2d, &worst[1]);

@@ -26,6 +26,7 @@
 #include "reference/gaussian_prox.h"
 #include "theory/appendix_c_common.h"
 #include "theory/claim.h"
+#include "theory/claim_seed.h"
 #include "theory/gaussian_policy_family.h"
 #include "theory/memory_operator.h"
 #include "theory/tabular_mdp.h"
@@ -36,7 +37,6 @@ namespace {
 using appendix_c::PolicyJson;
 using appendix_c::Violates;
 
-constexpr std::uint64_t kSeedOffset = 0xC3;
 constexpr double kGammaT = 0.8;      // γ_T of the fixture's T
 constexpr double kLambdaProx = 1.0;  // λ of M_π
 
@@ -254,7 +254,7 @@ ReadingReport AuditRemarkFour(Rng& rng) {
 }
 
 ClaimReport AuditC3(const AuditContext& context) {
-  Rng rng(context.seed + kSeedOffset);
+  Rng rng(context.seed + claim_seed::kC3);
   ClaimReport report;
   report.id = "C.3";
   report.title = "Theorem C.3: π_{t+1} = Φ_{η_t}π_t converges to the fixed point π* of T";

@@ -39,6 +39,8 @@
 #include "reference/adaptive_gate.h"
 #include "reference/retrieval.h"
 #include "theory/claim.h"
+#include "theory/claim_sampling.h"
+#include "theory/claim_seed.h"
 #include "theory/eigen_json.h"
 #include "theory/momentum_system.h"
 
@@ -49,10 +51,9 @@ using Eigen::Index;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-constexpr std::uint64_t kSeedOffset = 0xE5E5;
 constexpr double kExistTol = 1e-12;  // an explicit α reproduces g̃ to this relative residual
 constexpr double kAbsentTol = 1e-8;  // certified lower bound above this: no α exists
-constexpr Index kStateDim = 3;       // 2 random coordinates and a constant 1
+constexpr Index kEStateDim = 3;      // 2 random coordinates and a constant 1
 constexpr Index kActionDim = 2;
 constexpr Index kHidden = 3;
 constexpr int kSequences = 8;
@@ -104,62 +105,52 @@ struct EOutcome {
   bool absent = false;
 };
 
-double LogUniform(double lo, double hi, Rng& rng) {
-  return lo * std::pow(hi / lo, rng.Uniform01());
-}
-
-MatrixXd RandomMatrix(Index rows, Index cols, Rng& rng) {
-  MatrixXd m(rows, cols);
-  for (Index j = 0; j < cols; ++j)
-    for (Index i = 0; i < rows; ++i) m(i, j) = rng.Normal();
-  return m;
-}
-
 // A random instance of `cls`, near the boundary of the exception: ε down to 0.03 (J nearly
 // constant), τ up to 30 (weights nearly uniform), λ down to 0.01.
-EInstance RandomInstance(const InstanceClass& cls, Rng& rng) {
+EInstance RandomEInstance(const InstanceClass& cls, Rng& rng) {
   EInstance inst;
   inst.cls = &cls;
-  inst.policy.U = RandomMatrix(kHidden, kStateDim, rng);
+  inst.policy.U = claim_sampling::RandomMatrix(kHidden, kEStateDim, rng);
   inst.policy.action_dim = kActionDim;
-  inst.policy.epsilon = cls.state_dependent_jacobian ? LogUniform(0.03, 1.0, rng) : 0.0;
+  inst.policy.epsilon =
+      cls.state_dependent_jacobian ? claim_sampling::LogUniform(0.03, 1.0, rng) : 0.0;
   SimilarityOptions& sim = inst.retrieval.similarity;
   sim.kernel = SimilarityKernel::kAttention;
   const Index d_proj = 2;
-  sim.w_key = RandomMatrix(d_proj, kStateDim, rng);
+  sim.w_key = claim_sampling::RandomMatrix(d_proj, kEStateDim, rng);
   switch (cls.weights) {
     case WeightModel::kAttention:
-      sim.w_query = RandomMatrix(d_proj, kStateDim, rng);  // q(s_t) = W_q s_t
+      sim.w_query = claim_sampling::RandomMatrix(d_proj, kEStateDim, rng);  // q(s_t) = W_q s_t
       break;
     case WeightModel::kUniform:
-      sim.w_query = MatrixXd::Zero(d_proj, kStateDim);  // κ ≡ 0: w_i = 1/m_t
+      sim.w_query = MatrixXd::Zero(d_proj, kEStateDim);  // κ ≡ 0: w_i = 1/m_t
       break;
     case WeightModel::kKeyOnly:
       // q reads only the constant coordinate: q(s_t) is the same for every s_t.
-      sim.w_query = MatrixXd::Zero(d_proj, kStateDim);
-      sim.w_query.col(kStateDim - 1) = RandomMatrix(d_proj, 1, rng);
+      sim.w_query = MatrixXd::Zero(d_proj, kEStateDim);
+      sim.w_query.col(kEStateDim - 1) = claim_sampling::RandomMatrix(d_proj, 1, rng);
       break;
   }
   inst.retrieval.weighting = Weighting::kSoftmax;
-  inst.retrieval.temperature = LogUniform(0.3, 30.0, rng);
+  inst.retrieval.temperature = claim_sampling::LogUniform(0.3, 30.0, rng);
   inst.retrieval.k = 0;  // all m_t items
   switch (cls.lambda) {
     case LambdaModel::kConstant:
-      inst.lambda = rng.Uniform01() < 0.2 ? 1.0 : LogUniform(0.01, 1.0, rng);
+      inst.lambda = rng.Uniform01() < 0.2 ? 1.0 : claim_sampling::LogUniform(0.01, 1.0, rng);
       break;
     case LambdaModel::kZero:
       inst.lambda = 0.0;
       break;
     case LambdaModel::kStateDependent:
-      inst.lambda_slope = RandomMatrix(kStateDim, 1, rng);
+      inst.lambda_slope = claim_sampling::RandomMatrix(kEStateDim, 1, rng);
       break;
   }
   inst.t = 2 + static_cast<int>(rng.Uniform01() * 5);  // 2..6
   for (int n = 0; n < kSequences; ++n) {
-    MatrixXd s = RandomMatrix(inst.t, kStateDim, rng);
-    s.col(kStateDim - 1).setOnes();
+    MatrixXd s = claim_sampling::RandomMatrix(inst.t, kEStateDim, rng);
+    s.col(kEStateDim - 1).setOnes();
     inst.states.push_back(s);
-    inst.grads.push_back(RandomMatrix(inst.t, kActionDim, rng));
+    inst.grads.push_back(claim_sampling::RandomMatrix(inst.t, kActionDim, rng));
   }
   return inst;
 }
@@ -214,7 +205,7 @@ EOutcome Solve(const EInstance& inst) {
   return out;
 }
 
-nlohmann::json InstanceJson(const EInstance& inst, const EOutcome& out) {
+nlohmann::json EInstanceJson(const EInstance& inst, const EOutcome& out) {
   nlohmann::json states = nlohmann::json::array(), grads = nlohmann::json::array();
   for (int n = 0; n < kSequences; ++n) {
     states.push_back(MatrixJson(inst.states[n]));
@@ -263,13 +254,13 @@ ClaimReport AuditE(const AuditContext& ctx) {
       "Adam-style momentum on {g_i} reproduces the Mnemo-G update.";
   report.tests = {"properties/e_momentum_prop.cc", "tests/theory/claim_e_test.cc"};
 
-  Rng rng(ctx.seed + kSeedOffset);
+  Rng rng(ctx.seed + claim_seed::kE);
   const int per_class = ctx.Cases(500, 20000);
   std::vector<ClassSummary> summary(Classes().size());
   for (std::size_t c = 0; c < Classes().size(); ++c) {
     const InstanceClass& cls = Classes()[c];
     for (int k = 0; k < per_class; ++k) {
-      const EInstance inst = RandomInstance(cls, rng);
+      const EInstance inst = RandomEInstance(cls, rng);
       const EOutcome out = Solve(inst);
       ClassSummary& s = summary[c];
       ++s.cases;
@@ -280,7 +271,7 @@ ClaimReport AuditE(const AuditContext& ctx) {
         ++s.exists;
         if (!s.first_exists) {
           Witness w;
-          w.values = InstanceJson(inst, out);
+          w.values = EInstanceJson(inst, out);
           w.lhs = std::min(out.candidate_residual, out.ls.relative_residual);
           w.rhs = 0.0;
           w.relation = ">";
@@ -297,7 +288,7 @@ ClaimReport AuditE(const AuditContext& ctx) {
         ++s.absent;
         if (!s.first_absent) {
           Witness w;
-          w.values = InstanceJson(inst, out);
+          w.values = EInstanceJson(inst, out);
           w.lhs = out.ls.certified_lower;
           w.rhs = kAbsentTol;
           w.relation = "<=";

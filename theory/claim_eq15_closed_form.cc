@@ -36,13 +36,13 @@
 #include "reference/gaussian_prox.h"
 #include "reference/gaussian_w2.h"
 #include "theory/claim.h"
+#include "theory/claim_sampling.h"
+#include "theory/claim_seed.h"
 #include "theory/poly_mod_p.h"
 #include "theory/prox_oracle.h"
 
 namespace mnemo::theory {
 namespace {
-
-constexpr std::uint64_t kClaimSeed = 0xE15C105ED;  // per-claim constant added to ctx.seed
 
 const char* kTestFiles[] = {
     "properties/eq15_closed_form_forward_crosscheck_prop.cc",
@@ -50,10 +50,6 @@ const char* kTestFiles[] = {
     "properties/eq15_closed_form_reverse_crosscheck_prop.cc",
     "tests/theory/claim_eq15_closed_form_test.cc",
 };
-
-double LogUniform(Rng& rng, double lo_exp, double hi_exp) {
-  return std::pow(10.0, lo_exp + (hi_exp - lo_exp) * rng.Uniform01());
-}
 
 nlohmann::json CoordinateJson(const ProxCoordinate& c) {
   return {{"m_h", c.m_h}, {"s_h", c.s_h}, {"m_a", c.m_a}, {"s_a", c.s_a}, {"rho", c.rho}};
@@ -72,13 +68,14 @@ struct ProxInstance {
 ProxInstance DrawExtremeInstance(Rng& rng, int d) {
   ProxInstance in{
       {Eigen::VectorXd(d), Eigen::VectorXd(d)}, {Eigen::VectorXd(d), Eigen::VectorXd(d)}, 0.0};
-  const double s_ref = LogUniform(rng, -4, 4);
-  in.rho = rng.Uniform01() < 0.5 ? LogUniform(rng, -8, 8) : s_ref * s_ref * LogUniform(rng, -8, 8);
+  const double s_ref = claim_sampling::PowerOfTenUniform(rng, -4, 4);
+  in.rho = rng.Uniform01() < 0.5 ? claim_sampling::PowerOfTenUniform(rng, -8, 8)
+                                 : s_ref * s_ref * claim_sampling::PowerOfTenUniform(rng, -8, 8);
   for (int j = 0; j < d; ++j) {
-    const double s_a = j == 0 ? s_ref : LogUniform(rng, -4, 4);
+    const double s_a = j == 0 ? s_ref : claim_sampling::PowerOfTenUniform(rng, -4, 4);
     const double s_h = rng.Uniform01() < 0.2 ? s_a * (1.0 + 1e-6 * (2.0 * rng.Uniform01() - 1.0))
-                                             : LogUniform(rng, -4, 4);
-    const double scale = std::max(s_a, s_h) * LogUniform(rng, -2, 2);
+                                             : claim_sampling::PowerOfTenUniform(rng, -4, 4);
+    const double scale = std::max(s_a, s_h) * claim_sampling::PowerOfTenUniform(rng, -2, 2);
     const double m_a = scale * rng.Normal();
     const double m_h = rng.Uniform01() < 0.2 ? m_a : m_a + scale * rng.Normal();
     in.anchor.mean(j) = m_a;
@@ -90,7 +87,7 @@ ProxInstance DrawExtremeInstance(Rng& rng, int d) {
 }
 
 ReadingReport ForwardOverGaussians(const AuditContext& ctx) {
-  Rng rng(ctx.seed + kClaimSeed + 1);
+  Rng rng(ctx.seed + claim_seed::kEq15ClosedForm + 1);
   const int n_instances = ctx.Cases(600, 20000);
   ReadingReport rep{"A: eq. 15 (forward KL(π‖π_θt)) over diagonal Gaussians, closed form",
                     Verdict::kHolds, "", std::nullopt};
@@ -163,7 +160,7 @@ ReadingReport ForwardOverGaussians(const AuditContext& ctx) {
 // Reading B: the Gaussian of A minimises eq. 15 over all of P(R^d).
 
 ReadingReport ForwardOverAllDistributions(const AuditContext& ctx) {
-  Rng rng(ctx.seed + kClaimSeed + 2);
+  Rng rng(ctx.seed + claim_seed::kEq15ClosedForm + 2);
   const int n_cases = ctx.Cases(400, 10000);
   ReadingReport rep{"B: eq. 15 over all of P(A) (not only Gaussians): the minimiser is Gaussian",
                     Verdict::kHolds, "", std::nullopt};
@@ -173,12 +170,13 @@ ReadingReport ForwardOverAllDistributions(const AuditContext& ctx) {
     const int d = rng.Uniform01() < 0.5 ? 1 : 2;
     DiagGaussian hist{Eigen::VectorXd(d), Eigen::VectorXd(d)}, anchor = hist;
     for (int j = 0; j < d; ++j) {
-      anchor.std(j) = LogUniform(rng, -1, 1);
-      hist.std(j) = LogUniform(rng, -1, 1);
+      anchor.std(j) = claim_sampling::PowerOfTenUniform(rng, -1, 1);
+      hist.std(j) = claim_sampling::PowerOfTenUniform(rng, -1, 1);
       anchor.mean(j) = 2.0 * rng.Normal();
       hist.mean(j) = 2.0 * rng.Normal();
     }
-    const double rho = anchor.std(0) * anchor.std(0) * LogUniform(rng, -3, 3);
+    const double rho =
+        anchor.std(0) * anchor.std(0) * claim_sampling::PowerOfTenUniform(rng, -3, 3);
     const DiagGaussian optimum = GaussianProx(hist, anchor, rho, ProxKL::kForward).minimiser;
     MapPerturbation h;
     h.components.resize(d);
@@ -193,7 +191,7 @@ ReadingReport ForwardOverAllDistributions(const AuditContext& ctx) {
       }
     // δ up to 0.95 of the largest step for which T* + δh is still a diffeomorphism.
     const double lipschitz = MapPerturbationLipschitzBound(h, hist, optimum);
-    const double delta = LogUniform(rng, -4, std::log10(0.95)) / lipschitz;
+    const double delta = claim_sampling::PowerOfTenUniform(rng, -4, std::log10(0.95)) / lipschitz;
     const MapObjectiveChange change =
         TransportMapObjectiveChange(hist, anchor, rho, optimum, h, delta, 40);
     const double tol = 1e-11 * change.scale;
@@ -258,12 +256,13 @@ ReadingReport ReverseAppendixC(const AuditContext& ctx) {
   const double residual = static_cast<double>(std::fabs(value) / scale);
 
   // The root find is global on random instances (NLopt multi-start oracle), information only.
-  Rng rng(ctx.seed + kClaimSeed + 3);
+  Rng rng(ctx.seed + claim_seed::kEq15ClosedForm + 3);
   const int n_cross = ctx.Cases(200, 5000);
   double worst_gap = -std::numeric_limits<double>::infinity();
   for (int k = 0; k < n_cross; ++k) {
-    const ProxCoordinate c{2.0 * rng.Normal(), LogUniform(rng, -2, 1), 2.0 * rng.Normal(),
-                           LogUniform(rng, -2, 1), LogUniform(rng, -2, 2)};
+    const ProxCoordinate c{2.0 * rng.Normal(), claim_sampling::PowerOfTenUniform(rng, -2, 1),
+                           2.0 * rng.Normal(), claim_sampling::PowerOfTenUniform(rng, -2, 1),
+                           claim_sampling::PowerOfTenUniform(rng, -2, 2)};
     const DiagGaussian h1{Eigen::VectorXd::Constant(1, c.m_h), Eigen::VectorXd::Constant(1, c.s_h)};
     const DiagGaussian a1{Eigen::VectorXd::Constant(1, c.m_a), Eigen::VectorXd::Constant(1, c.s_a)};
     const GaussianProxResult r = GaussianProx(h1, a1, c.rho, ProxKL::kReverse);
@@ -335,7 +334,7 @@ double MixtureQuantile(const GaussianMixture& mix, double u) {
 }
 
 ReadingReport MixtureHistory(const AuditContext& ctx) {
-  Rng rng(ctx.seed + kClaimSeed + 4);
+  Rng rng(ctx.seed + claim_seed::kEq15ClosedForm + 4);
   const int n_cases = ctx.Cases(40, 1000);
   ReadingReport rep{"D: eq. 15 with π^hist the mixture of eq. 14 (not the barycentre)",
                     Verdict::kHolds, "", std::nullopt};
@@ -345,8 +344,9 @@ ReadingReport MixtureHistory(const AuditContext& ctx) {
     GaussianMixture mix;
     mix.weights = Eigen::VectorXd(n_comp);
     for (int i = 0; i < n_comp; ++i) {
-      mix.components.push_back({Eigen::VectorXd::Constant(1, 2.0 * rng.Normal()),
-                                Eigen::VectorXd::Constant(1, LogUniform(rng, -0.5, 0.5))});
+      mix.components.push_back(
+          {Eigen::VectorXd::Constant(1, 2.0 * rng.Normal()),
+           Eigen::VectorXd::Constant(1, claim_sampling::PowerOfTenUniform(rng, -0.5, 0.5))});
       mix.weights(i) = -std::log1p(-rng.Uniform01());  // Dirichlet(1, …, 1)
     }
     mix.weights /= mix.weights.sum();
@@ -416,7 +416,7 @@ double BarycentreObjective(const std::vector<double>& x,
 }
 
 ReadingReport BarycentreClosedForm(const AuditContext& ctx) {
-  Rng rng(ctx.seed + kClaimSeed + 5);
+  Rng rng(ctx.seed + claim_seed::kEq15ClosedForm + 5);
   const int n_cases = ctx.Cases(40, 1000);
   ReadingReport rep{"E: the history barycentre of Alg. 3 line 18 (μ = Σwμ_i, σ = Σwσ_i)",
                     Verdict::kHolds, "", std::nullopt};
@@ -430,7 +430,7 @@ ReadingReport BarycentreClosedForm(const AuditContext& ctx) {
       DiagGaussian g{Eigen::VectorXd(dim), Eigen::VectorXd(dim)};
       for (int j = 0; j < dim; ++j) {
         g.mean(j) = 3.0 * rng.Normal();
-        g.std(j) = LogUniform(rng, -2, 2);
+        g.std(j) = claim_sampling::PowerOfTenUniform(rng, -2, 2);
       }
       comps.push_back(g);
       w(i) = -std::log1p(-rng.Uniform01());

@@ -25,13 +25,14 @@
 
 #include "core/rng.h"
 #include "theory/claim.h"
+#include "theory/claim_sampling.h"
+#include "theory/claim_seed.h"
 #include "theory/ppo_surrogate.h"
 
 namespace mnemo::theory {
 namespace {
 
-constexpr std::uint64_t kClaimSeed = 0xE17;  // per-claim constant added to ctx.seed
-constexpr double kEpsClip = 0.2;             // eps_clip, PPO's default
+constexpr double kEpsClip = 0.2;  // eps_clip, PPO's default
 constexpr double kFiniteDifferenceStep = 1e-5;
 
 // A batch of 64 samples at iteration t (theory/ppo_surrogate.h): batch 0 has π^hist = π_θt (a
@@ -46,10 +47,6 @@ Eigen::VectorXd FiniteDifference(const SurrogateBatch& b,
   return CentralDifferenceGradient(
       [&](const Eigen::VectorXd& t) { return ClippedSurrogate(b, t, ratio, kEpsClip); }, theta,
       kFiniteDifferenceStep);
-}
-
-nlohmann::json VectorJson(const Eigen::VectorXd& v) {
-  return std::vector<double>(v.data(), v.data() + v.size());
 }
 
 const SurrogateRatio kAsWritten{PolicyRole::kHistory, PolicyRole::kCurrent};
@@ -67,7 +64,7 @@ ClaimReport AuditEq17(const AuditContext& ctx) {
       "conservative, experience-shaped anchor distribution\".";
   report.tests = {"properties/eq17_surrogate_prop.cc"};
 
-  Rng rng(ctx.seed + kClaimSeed);
+  Rng rng(ctx.seed + claim_seed::kEq17);
   const int n_batches = ctx.Cases(8, 100);
   const int n_thetas = ctx.Cases(12, 60);
   const int n_samples = 64;
@@ -106,7 +103,7 @@ ClaimReport AuditEq17(const AuditContext& ctx) {
     r1_range = std::max(r1_range, hi - lo);
     if (k == 0) {
       Witness w;
-      w.values = {{"theta_t", VectorJson(b.theta_t)},
+      w.values = {{"theta_t", claim_sampling::VectorJson(b.theta_t)},
                   {"L_at_theta_t", l_t},
                   {"min_L_over_thetas", lo},
                   {"max_L_over_thetas", hi},
@@ -137,9 +134,9 @@ ClaimReport AuditEq17(const AuditContext& ctx) {
         r2.verdict = Verdict::kRefuted;
         Witness w;
         w.values = {{"hist_is_current", hist_is_current},
-                    {"theta_t", VectorJson(b.theta_t)},
-                    {"grad_L_R2", VectorJson(g_r2)},
-                    {"grad_L_PPO", VectorJson(g_ppo)},
+                    {"theta_t", claim_sampling::VectorJson(b.theta_t)},
+                    {"grad_L_R2", claim_sampling::VectorJson(g_r2)},
+                    {"grad_L_PPO", claim_sampling::VectorJson(g_ppo)},
                     {"cos", cos},
                     {"batch_seed_note", "batch k = 0 of the eq17 stream"}};
         w.lhs = inner;

@@ -23,6 +23,7 @@
 #include "reference/gaussian_prox.h"
 #include "theory/appendix_c_common.h"
 #include "theory/claim.h"
+#include "theory/claim_seed.h"
 #include "theory/gaussian_policy_family.h"
 #include "theory/memory_operator.h"
 
@@ -33,8 +34,6 @@ using appendix_c::OneState;
 using appendix_c::PolicyJson;
 using appendix_c::Violates;
 
-constexpr std::uint64_t kSeedOffset = 0xF1;
-constexpr double kLambdas[] = {0.01, 0.1, 1.0, 10.0, 100.0};
 // "Φπ* = π*" is violated when W̄₂(Φπ*, π*) exceeds this fraction of the policies' scale
 // (1 + W̄₂(ν, π*)): the prox is accurate to ~1e-15 relative.
 constexpr double kFixedPointTolerance = 1e-9;
@@ -52,10 +51,10 @@ double FixedPointGap(const FixedPointCase& c, ProxKL direction, GaussianPolicyTa
   return StateAveragedW2(*phi_star, c.target);  // W̄₂(Φ_η π*, π*)
 }
 
-std::vector<FixedPointCase> BuildCases(const AuditContext& context, Rng& rng) {
+std::vector<FixedPointCase> BuildFixedPointCases(const AuditContext& context, Rng& rng) {
   std::vector<FixedPointCase> cases;
   const int n = context.Cases(40, 400);
-  for (const double lambda : kLambdas)
+  for (const double lambda : appendix_c::kLambdaGrid)
     for (int k = 0; k < n; ++k) {
       FixedPointCase c{RandomGaussianPolicyTable(3, 2, rng), 0.99 * rng.Uniform01(),
                        RandomGaussianPolicyTable(3, 2, rng), lambda, 1.0 - rng.Uniform01()};
@@ -200,14 +199,14 @@ ReadingReport AuditAsymptotic(const AuditContext& context, Rng& rng) {
 }
 
 ClaimReport AuditFixedPoint(const AuditContext& context) {
-  Rng rng(context.seed + kSeedOffset);
+  Rng rng(context.seed + claim_seed::kFixedPoint);
   ClaimReport report;
   report.id = "fixed-point";
   report.title = "Abstract: the Wasserstein–KL operator is a pseudo-contraction preserving π*";
   report.statement =
       "In the stochastic case we prove that the Wasserstein–KL alignment operator is a "
       "pseudo-contraction that preserves the optimal Bellman fixed point (abstract; App. C).";
-  const std::vector<FixedPointCase> cases = BuildCases(context, rng);
+  const std::vector<FixedPointCase> cases = BuildFixedPointCases(context, rng);
   ReadingReport reverse = AuditOperatorReading(ProxKL::kReverse, cases);
   ReadingReport forward = AuditOperatorReading(ProxKL::kForward, cases);
   ReadingReport pseudo = AuditPseudoContraction();

@@ -37,6 +37,8 @@
 #include "reference/gradient_fusion.h"
 #include "reference/retrieval.h"
 #include "theory/claim.h"
+#include "theory/claim_sampling.h"
+#include "theory/claim_seed.h"
 #include "theory/eigen_json.h"
 #include "theory/momentum_system.h"
 
@@ -47,8 +49,7 @@ using Eigen::Index;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-constexpr std::uint64_t kSeedOffset = 0xF0F0;
-constexpr Index kStateDim = 3;
+constexpr Index kFusionStateDim = 3;
 
 struct FusionSequence {
   MatrixXd states;          // T × d_s, row t−1 = s_t
@@ -69,7 +70,7 @@ struct FusionTrace {
   std::vector<std::vector<double>> weights;  // retrieval weights over items 1..t−1 (item order)
 };
 
-FusionTrace Run(const FusionSequence& seq) {
+FusionTrace RunFusion(const FusionSequence& seq) {
   const Index T = seq.states.rows();
   const Index da = seq.grads.cols();
   FusionTrace tr;
@@ -109,21 +110,14 @@ FusionTrace Run(const FusionSequence& seq) {
   return tr;
 }
 
-MatrixXd RandomMatrix(Index rows, Index cols, Rng& rng) {
-  MatrixXd m(rows, cols);
-  for (Index j = 0; j < cols; ++j)
-    for (Index i = 0; i < rows; ++i) m(i, j) = rng.Normal();
-  return m;
-}
-
 FusionSequence RandomSequence(Rng& rng) {
   FusionSequence seq;
   const Index T = 2 + static_cast<Index>(rng.Uniform01() * 19);  // 2..20
   const Index da = 1 + static_cast<Index>(rng.Uniform01() * 4);  // 1..4
-  seq.states = RandomMatrix(T, kStateDim, rng);
+  seq.states = claim_sampling::RandomMatrix(T, kFusionStateDim, rng);
   // A smooth gradient field plus noise, so that retrieved and current gradients correlate.
-  const MatrixXd field = RandomMatrix(kStateDim, da, rng);
-  seq.grads = seq.states * field + 0.5 * RandomMatrix(T, da, rng);
+  const MatrixXd field = claim_sampling::RandomMatrix(kFusionStateDim, da, rng);
+  seq.grads = seq.states * field + 0.5 * claim_sampling::RandomMatrix(T, da, rng);
   seq.alpha_gate = 0.5 + 4.5 * rng.Uniform01();
   // β on [0, 1] including the ends, where the forms partly coincide (β = 0: all equal ∇_t).
   const double u = rng.Uniform01();
@@ -135,7 +129,7 @@ FusionSequence RandomSequence(Rng& rng) {
 // 1), β_1 = β_2 = σ(0) = 1/2 (orthogonal or empty: cosine 0) and a fixed β = 1/2.
 FusionSequence CanonicalSequence() {
   FusionSequence seq;
-  seq.states.resize(2, kStateDim);
+  seq.states.resize(2, kFusionStateDim);
   seq.states << 1.0, 0.0, 0.0, 0.0, 1.0, 0.0;
   seq.grads.resize(2, 2);
   seq.grads << 1.0, 0.0, 0.0, 1.0;
@@ -144,7 +138,7 @@ FusionSequence CanonicalSequence() {
   return seq;
 }
 
-double Scale(const VectorXd& a, const VectorXd& b, const VectorXd& c) {
+double FusionScale(const VectorXd& a, const VectorXd& b, const VectorXd& c) {
   return a.norm() + b.norm() + c.norm();
 }
 
@@ -178,7 +172,7 @@ void Compare(const FusionSequence& seq,
   double worst_rel = 0.0;
   for (std::size_t t = 0; t < a.size(); ++t) {
     const VectorXd g_t = seq.grads.row(static_cast<Index>(t)).transpose();
-    const double scale = 1e-300 + Scale(g_t, tr.hist[t], a[t]) + b[t].norm();
+    const double scale = 1e-300 + FusionScale(g_t, tr.hist[t], a[t]) + b[t].norm();
     const double rel = (a[t] - b[t]).norm() / scale;
     ++c->steps;
     c->max_rel = std::max(c->max_rel, rel);
@@ -207,10 +201,10 @@ void Compare(const FusionSequence& seq,
   }
 }
 
-ReadingReport Report(const std::string& name,
-                     const Comparison& c,
-                     bool claimed_equal,
-                     const std::string& what) {
+ReadingReport FusionReport(const std::string& name,
+                           const Comparison& c,
+                           bool claimed_equal,
+                           const std::string& what) {
   ReadingReport r;
   r.name = name;
   const bool equal = c.differ == 0;
@@ -233,7 +227,7 @@ ClaimReport AuditFusionForms(const AuditContext& ctx) {
       "lambda_t h_hist (the direction of the non-equivalence argument).";
   report.tests = {"properties/fusion_forms_prop.cc", "tests/theory/claim_fusion_forms_test.cc"};
 
-  Rng rng(ctx.seed + kSeedOffset);
+  Rng rng(ctx.seed + claim_seed::kFusionForms);
   const int n_seq = ctx.Cases(1000, 40000);
   std::vector<FusionSequence> seqs;
   seqs.push_back(CanonicalSequence());
@@ -244,7 +238,7 @@ ClaimReport AuditFusionForms(const AuditContext& ctx) {
   double identity_err = 0.0, mass_err = 0.0, min_gap = std::numeric_limits<double>::infinity();
   double min_prod = 1.0;  // min over steps of Π_{j≤t} β_j: the mass missing from eq. 9's weights
   for (const FusionSequence& seq : seqs) {
-    const FusionTrace tr = Run(seq);
+    const FusionTrace tr = RunFusion(seq);
     Compare(seq, tr, tr.rec_fixed, tr.convex_fixed, kDiffTol,
             "lhs = |eq. 9 - App. B| at step t with the same fixed beta (first = eq. 9, second "
             "= App. B); the claim of one rule needs 0",
@@ -262,7 +256,7 @@ ClaimReport AuditFusionForms(const AuditContext& ctx) {
       const VectorXd prev = t == 0 ? VectorXd::Zero(g_t.size()) : VectorXd(tr.rec_adaptive[t - 1]);
       const double b = tr.beta_gate[t];
       const VectorXd predicted = b * (prev - tr.hist[t]);
-      const double scale = 1e-300 + Scale(g_t, tr.hist[t], prev);
+      const double scale = 1e-300 + FusionScale(g_t, tr.hist[t], prev);
       identity_err = std::max(identity_err,
                               ((tr.rec_adaptive[t] - tr.app_e_gate[t]) - predicted).norm() / scale);
       GradientFusionOptions o;
@@ -294,13 +288,13 @@ ClaimReport AuditFusionForms(const AuditContext& ctx) {
   // Reading 6: parameter-level App. B vs App. E through the chain rule, on the Tanh policy.
   Comparison c_level;
   {
-    Rng level_rng(ctx.seed + kSeedOffset + 1);
+    Rng level_rng(ctx.seed + claim_seed::kFusionForms + 1);
     for (int k = 0; k < std::min(n_seq, 200) + 1; ++k) {
       const FusionSequence seq = k == 0 ? CanonicalSequence() : RandomSequence(level_rng);
-      const FusionTrace tr = Run(seq);
+      const FusionTrace tr = RunFusion(seq);
       TanhPolicy policy;
-      policy.U = k == 0 ? MatrixXd::Identity(kStateDim, kStateDim)
-                        : RandomMatrix(kStateDim, kStateDim, level_rng);
+      policy.U = k == 0 ? MatrixXd::Identity(kFusionStateDim, kFusionStateDim)
+                        : claim_sampling::RandomMatrix(kFusionStateDim, kFusionStateDim, level_rng);
       policy.epsilon = 1.0;
       policy.action_dim = seq.grads.cols();
       std::vector<VectorXd> chain, stored;
@@ -349,14 +343,15 @@ ClaimReport AuditFusionForms(const AuditContext& ctx) {
   }
 
   std::vector<ReadingReport> readings;
-  readings.push_back(Report("eq. 9 vs App. B d_t, one fixed beta (claimed equal)", c9b, true,
-                            "FuseGradient kRecursive vs kConvex, fixed beta"));
+  readings.push_back(FusionReport("eq. 9 vs App. B d_t, one fixed beta (claimed equal)", c9b, true,
+                                  "FuseGradient kRecursive vs kConvex, fixed beta"));
   readings.push_back(
-      Report("eq. 9 vs App. E eq. 45 with lambda_t = beta_t of eq. 10 (claimed "
-             "equal)",
-             c9e, true, "kRecursive (adaptive gate) vs (1-beta_t) g + beta_t hist"));
-  readings.push_back(Report("App. B d_t vs App. E eq. 45 with lambda_t = beta (claimed equal)", cbe,
-                            true, "kConvex vs (1-lambda) g + lambda hist"));
+      FusionReport("eq. 9 vs App. E eq. 45 with lambda_t = beta_t of eq. 10 (claimed "
+                   "equal)",
+                   c9e, true, "kRecursive (adaptive gate) vs (1-beta_t) g + beta_t hist"));
+  readings.push_back(
+      FusionReport("App. B d_t vs App. E eq. 45 with lambda_t = beta (claimed equal)", cbe, true,
+                   "kConvex vs (1-lambda) g + lambda hist"));
   {
     ReadingReport r;
     r.name =
@@ -381,7 +376,7 @@ ClaimReport AuditFusionForms(const AuditContext& ctx) {
         mass_err, min_prod);
     readings.push_back(r);
   }
-  readings.push_back(Report(
+  readings.push_back(FusionReport(
       "App. B at the parameter level (gbar = sum_i w_i J(s_i) grad_i) vs App. E's chain rule "
       "J(s_t) h_all (claimed equal)",
       c_level, true, "tanh policy with state-dependent Jacobian"));

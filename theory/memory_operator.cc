@@ -10,9 +10,9 @@
 namespace mnemo::theory {
 namespace {
 
-void RequireSameShape(const GaussianPolicyTable& a,
-                      const GaussianPolicyTable& b,
-                      const char* field) {
+void RequireSameShapeForMemory(const GaussianPolicyTable& a,
+                               const GaussianPolicyTable& b,
+                               const char* field) {
   if (a.mean.rows() != b.mean.rows() || a.mean.cols() != b.mean.cols())
     ThrowInvalid(field, fmt::format("has shape {} x {}, expected {} x {}", b.mean.rows(),
                                     b.mean.cols(), a.mean.rows(), a.mean.cols()));
@@ -26,7 +26,7 @@ GaussianPolicyTable MemoryOperator(const GaussianPolicyTable& anchor,
                                    ProxKL direction) {
   anchor.Validate();
   memory.Validate();
-  RequireSameShape(anchor, memory, "memory");
+  RequireSameShapeForMemory(anchor, memory, "memory");
   RequirePositive(lambda_prox, "lambda_prox");
   GaussianPolicyTable out{Eigen::MatrixXd(anchor.mean.rows(), anchor.mean.cols()),
                           Eigen::MatrixXd(anchor.mean.rows(), anchor.mean.cols())};
@@ -45,7 +45,7 @@ GaussianPolicyTable InterpolatePolicies(const GaussianPolicyTable& a,
                                         double eta) {
   a.Validate();
   b.Validate();
-  RequireSameShape(a, b, "b");
+  RequireSameShapeForMemory(a, b, "b");
   RequireInRange(eta, 0.0, 1.0, "eta");
   // (1 − η)(μ_a, σ_a) + η(μ_b, σ_b): the W₂ geodesic between commuting Gaussians.
   return GaussianPolicyTable{(1.0 - eta) * a.mean + eta * b.mean,

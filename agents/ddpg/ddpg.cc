@@ -49,19 +49,19 @@ DDPGOptions DDPGOptions::CleanRLDefaults() {
 
 DDPGOptions DDPGOptions::PaperDefaults() {
   DDPGOptions o;
-  o.actor_hidden = {400, 300};              // XuanCe actor_hidden_size
-  o.critic_hidden = {400, 300};             // XuanCe critic_hidden_size
-  o.activation = nn::Activation::kRelu;     // XuanCe leaky_relu: not in agents/nn
-  o.actor_optimizer.learning_rate = 1e-3;   // XuanCe actor_learning_rate
-  o.critic_optimizer.learning_rate = 1e-3;  // XuanCe critic_learning_rate
-  o.gamma = 0.99;                           // XuanCe gamma
-  o.tau = 0.005;                            // XuanCe tau
-  o.policy_frequency = 1;                   // XuanCe DDPG: no actor delay
-  o.exploration_noise = 0.5;                // XuanCe start_noise
-  o.exploration_noise_final = 0.1;          // XuanCe end_noise
-  o.batch_size = 100;                       // XuanCe batch_size
-  o.buffer_size = 200'000;                  // XuanCe buffer_size
-  o.learning_starts = 10'000;               // XuanCe start_training
+  o.actor_hidden = {400, 300};                // XuanCe actor_hidden_size
+  o.critic_hidden = {400, 300};               // XuanCe critic_hidden_size
+  o.activation = nn::Activation::kLeakyRelu;  // XuanCe leaky_relu (slope 0.01)
+  o.actor_optimizer.learning_rate = 1e-3;     // XuanCe actor_learning_rate
+  o.critic_optimizer.learning_rate = 1e-3;    // XuanCe critic_learning_rate
+  o.gamma = 0.99;                             // XuanCe gamma
+  o.tau = 0.005;                              // XuanCe tau
+  o.policy_frequency = 1;                     // XuanCe DDPG: no actor delay
+  o.exploration_noise = 0.5;                  // XuanCe start_noise
+  o.exploration_noise_final = 0.1;            // XuanCe end_noise
+  o.batch_size = 100;                         // XuanCe batch_size
+  o.buffer_size = 200'000;                    // XuanCe buffer_size
+  o.learning_starts = 10'000;                 // XuanCe start_training
   return o;
 }
 

@@ -56,7 +56,7 @@ struct DDPGOptions {
   static DDPGOptions CleanRLDefaults();
   // XuanCe's DDPG MuJoCo config (agi-brain/xuance@4f0b05b2, configs/ddpg/mujoco.yaml; the paper
   // §5): [400, 300], lr 1e-3 / 1e-3, buffer 200k, batch 100, γ 0.99, τ 0.005, exploration noise
-  // 0.5 → 0.1, start_training 10k, actor every step. leaky_relu → ReLU (not in agents/nn).
+  // 0.5 → 0.1, start_training 10k, actor every step, leaky_relu (torch's slope 0.01).
   static DDPGOptions PaperDefaults();
 
   // σ at training progress `fraction` ∈ [0, 1]: linear from exploration_noise to

@@ -105,10 +105,23 @@ double DeterministicPolicyGradient(nn::Mlp& actor,
                                    const Eigen::MatrixXf& ones,
                                    ActionGradientTransform* transform,
                                    std::int64_t actor_update_index) {
+  mu = actor.Forward(states);  // μ_θ(s)
+  return DeterministicPolicyGradientAfterForward(actor, critic, states, critic_in, mu, action_grad,
+                                                 ones, transform, actor_update_index);
+}
+
+double DeterministicPolicyGradientAfterForward(nn::Mlp& actor,
+                                               nn::Mlp& critic,
+                                               const Eigen::Ref<const Eigen::MatrixXf>& states,
+                                               Eigen::MatrixXf& critic_in,
+                                               const Eigen::MatrixXf& mu,
+                                               Eigen::MatrixXf& action_grad,
+                                               const Eigen::MatrixXf& ones,
+                                               ActionGradientTransform* transform,
+                                               std::int64_t actor_update_index) {
   const Eigen::Index obs_dim = states.rows(), b = states.cols();
   const Eigen::Index act = mu.rows();
-  // μ_θ(s) and Q(s, μ(s)).
-  mu = actor.Forward(states);
+  // Q(s, μ(s)).
   critic_in.topRows(obs_dim) = states;
   critic_in.bottomRows(act) = mu;
   const double actor_loss = -critic.Forward(critic_in).cast<double>().mean();  // L = −mean Q

@@ -113,6 +113,19 @@ double DeterministicPolicyGradient(nn::Mlp& actor,
                                    ActionGradientTransform* transform,
                                    std::int64_t actor_update_index);
 
+// The same after the actor's forward pass: `mu` holds actor.Forward(states) and the actor's
+// forward cache is still that call's (TD3's two-thread update runs the forward early, on the
+// worker). DeterministicPolicyGradient is that forward followed by this.
+double DeterministicPolicyGradientAfterForward(nn::Mlp& actor,
+                                               nn::Mlp& critic,
+                                               const Eigen::Ref<const Eigen::MatrixXf>& states,
+                                               Eigen::MatrixXf& critic_in,
+                                               const Eigen::MatrixXf& mu,
+                                               Eigen::MatrixXf& action_grad,
+                                               const Eigen::MatrixXf& ones,
+                                               ActionGradientTransform* transform,
+                                               std::int64_t actor_update_index);
+
 // a = μ_θ(obs) for one observation, through the caller's obs × 1 / act workspaces.
 void ActDeterministic(nn::Mlp& actor,
                       const Eigen::Ref<const Eigen::VectorXd>& obs,

@@ -77,6 +77,31 @@ void GradientMemory::Clear() {
   rng_.Seed(options_.seed);
 }
 
+void GradientMemory::RestoreState(const Eigen::Ref<const Eigen::MatrixXf>& states,
+                                  const Eigen::Ref<const Eigen::MatrixXf>& gradients,
+                                  std::size_t head,
+                                  std::uint64_t pushes) {
+  RequireSize(states.rows(), state_dim(), "states rows");
+  RequireSize(gradients.rows(), action_dim(), "gradients rows");
+  RequireSize(gradients.cols(), states.cols(), "gradients cols");
+  RequireColumnsFloat32Safe(states, "states");
+  RequireColumnsFloat32Safe(gradients, "gradients");
+  const auto n = static_cast<std::size_t>(states.cols());
+  if (n > options_.capacity)
+    ThrowInvalid("states cols",
+                 fmt::format("must be <= capacity {} (got {})", options_.capacity, n));
+  const bool ring = options_.eviction == Eviction::kFifo && n == options_.capacity && n > 0;
+  if (ring ? head >= n : head != 0)
+    ThrowInvalid("head", fmt::format("is not a valid FIFO head for {} of {} items (got {})", n,
+                                     options_.capacity, head));
+  if (pushes < n) ThrowInvalid("pushes", fmt::format("must be >= {} items (got {})", n, pushes));
+  for (std::size_t slot = 0; slot < n; ++slot)
+    Store(slot, states, gradients, static_cast<Eigen::Index>(slot));
+  size_ = n;
+  head_ = head;
+  pushes_ = pushes;
+}
+
 std::size_t GradientMemory::Slot(std::size_t logical) const {
   MNEMO_CHECK(logical < size_) << "index " << logical << " of " << size_;
   if (options_.eviction == Eviction::kFifo && size_ == options_.capacity)

@@ -51,6 +51,16 @@ class GradientMemory {
 
   void Clear();  ///< empties the memory and reseeds its Rng, as EvolutionTrace::Clear
 
+  // Checkpoint restore (agents/mnemo/mnemo_g.h's Load): replaces the whole state by slots
+  // 0..n−1 = columns of `states` (d_s × n) and `gradients` (d_a × n), the FIFO's oldest slot
+  // `head` (0 unless FIFO and n = M) and the push count `pushes` (>= n); the Rng is restored
+  // separately (rng().Restore). Throws InvalidArgument naming the argument, changing nothing,
+  // on an inconsistent state. The stored norms are recomputed exactly as Insert computes them.
+  void RestoreState(const Eigen::Ref<const Eigen::MatrixXf>& states,
+                    const Eigen::Ref<const Eigen::MatrixXf>& gradients,
+                    std::size_t head,
+                    std::uint64_t pushes);
+
   std::size_t size() const { return size_; }
   bool empty() const { return size_ == 0; }
   std::size_t capacity() const { return options_.capacity; }

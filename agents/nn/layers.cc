@@ -31,6 +31,8 @@ std::string_view ActivationName(Activation a) {
       return "relu";
     case Activation::kTanh:
       return "tanh";
+    case Activation::kLeakyRelu:
+      return "leaky_relu";
   }
   return "?";
 }
@@ -48,10 +50,11 @@ std::string_view OutputHeadName(OutputHead h) {
 }
 
 Activation ParseActivation(std::string_view name, std::string_view field) {
-  for (Activation a : {Activation::kIdentity, Activation::kRelu, Activation::kTanh})
+  for (Activation a :
+       {Activation::kIdentity, Activation::kRelu, Activation::kTanh, Activation::kLeakyRelu})
     if (ActivationName(a) == name) return a;
-  ThrowInvalid(
-      field, "unknown activation, expected identity, relu or tanh (got " + std::string(name) + ")");
+  ThrowInvalid(field, "unknown activation, expected identity, relu, tanh or leaky_relu (got " +
+                          std::string(name) + ")");
 }
 
 OutputHead ParseOutputHead(std::string_view name, std::string_view field) {
@@ -102,6 +105,9 @@ void ActivateInPlace(Activation a, Eigen::Ref<Eigen::MatrixXf> h) {
     case Activation::kTanh:
       h = h.array().tanh().matrix();
       return;  // h = tanh z
+    case Activation::kLeakyRelu:
+      h = h.cwiseMax(kLeakyReluSlope * h);
+      return;  // h = max(z, 0.01 z)
   }
 }
 
@@ -121,6 +127,11 @@ void ActivationBackwardInPlace(Activation a,
       return;
     case Activation::kTanh:  // dL/dz = dL/dh ⊙ (1 − h²)
       g.array() *= 1.0f - h.array().square();
+      return;
+    case Activation::kLeakyRelu:  // dL/dz = dL/dh ⊙ (1 if h > 0 else 0.01); sign h = sign z
+      g.array() *=
+          (h.array() > 0.0f)
+              .select(1.0f, Eigen::ArrayXXf::Constant(h.rows(), h.cols(), kLeakyReluSlope));
       return;
   }
 }

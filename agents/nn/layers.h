@@ -25,12 +25,14 @@ namespace mnemo::nn {
 using MatrixMap = Eigen::Map<Eigen::MatrixXf>;
 using ConstMatrixMap = Eigen::Map<const Eigen::MatrixXf>;
 
-// Hidden-layer activation.
-enum class Activation { kIdentity, kRelu, kTanh };
+// Hidden-layer activation. kLeakyRelu is torch.nn.LeakyReLU with its default negative slope
+// 0.01 (XuanCe's `leaky_relu`, which the paper's baselines use): h = z for z > 0, 0.01 z otherwise.
+enum class Activation { kIdentity, kRelu, kTanh, kLeakyRelu };
+inline constexpr float kLeakyReluSlope = 0.01f;
 // What follows the last Linear.
 enum class OutputHead { kIdentity, kTanh, kScaledTanh };
 
-std::string_view ActivationName(Activation a);  // "identity", "relu", "tanh"
+std::string_view ActivationName(Activation a);  // "identity", "relu", "tanh", "leaky_relu"
 std::string_view OutputHeadName(OutputHead h);  // "identity", "tanh", "scaled_tanh"
 // Inverse of the names above; throws InvalidArgument("<field>: unknown ... (got <name>)").
 Activation ParseActivation(std::string_view name, std::string_view field);

@@ -1,9 +1,12 @@
 #include "agents/td3/td3.h"
 
 #include <algorithm>
+#include <atomic>
+#include <exception>
 #include <istream>
 #include <ostream>
 #include <string>
+#include <thread>
 #include <utility>
 
 #include "agents/buffers/record_tag.h"
@@ -43,26 +46,140 @@ void RequireBatchShape(const ReplayBatch& b, int obs, int act) {
 
 }  // namespace
 
+// The persistent worker of threads = 2: runs one posted job at a time on its own thread. The job
+// and the calling thread order their shared steps through two monotone stage counters (each
+// written by one side only): WaitFor(stage, v) returns once the other side has Signal()led v or
+// more. Blocking waits are C++20 atomic waits (a futex on Linux): no allocation, no busy loop
+// beyond the library's short spin.
+class TD3::Worker {
+ public:
+  // A bit set (Abort) by a side that stopped on an exception: it releases every wait of the other
+  // side for a stage not reached, whose WaitFor then returns false (and which then stops too,
+  // doing no more than one thread would have done before the same exception). Stages reached
+  // before the abort still count.
+  static constexpr int kAbort = 1 << 20;
+  // The caller's steps the worker waits for, and the worker's steps the caller waits for.
+  enum MainStage : int { kTargetActionsReady = 1, kTargetsReady = 2, kActorStepped = 3 };
+  enum WorkerStage : int { kTargetCriticTwoDone = 1, kActorForwardDone = 2 };
+
+  std::atomic<int> main_stage{0};
+  std::atomic<int> worker_stage{0};
+
+  Worker() : thread_([this] { Loop(); }) {}
+  Worker(const Worker&) = delete;
+  Worker& operator=(const Worker&) = delete;
+  ~Worker() {
+    stop_.store(true, std::memory_order_relaxed);
+    posted_.fetch_add(1, std::memory_order_release);
+    posted_.notify_one();
+    thread_.join();
+  }
+
+  // Starts job(context) on the worker; the previous job must have been waited for.
+  void Post(void (*job)(void*), void* context) {
+    job_ = job;
+    context_ = context;
+    error_ = nullptr;
+    main_stage.store(0, std::memory_order_relaxed);
+    worker_stage.store(0, std::memory_order_relaxed);
+    posted_.fetch_add(1, std::memory_order_release);
+    posted_.notify_one();
+  }
+  // Waits until the posted job has returned.
+  void WaitDone() {
+    const unsigned target = posted_.load(std::memory_order_relaxed);
+    for (unsigned d; (d = done_.load(std::memory_order_acquire)) != target;)
+      done_.wait(d, std::memory_order_acquire);
+  }
+  // WaitDone, then rethrows what the job threw, if anything.
+  void Wait() {
+    WaitDone();
+    if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
+  }
+
+  // Waits until `stage` has reached `value` (true) or the other side aborted before (false).
+  [[nodiscard]] static bool WaitFor(std::atomic<int>& stage, int value) {
+    for (;;) {
+      const int v = stage.load(std::memory_order_acquire);
+      if ((v & ~kAbort) >= value) return true;
+      if ((v & kAbort) != 0) return false;
+      stage.wait(v, std::memory_order_acquire);
+    }
+  }
+  static void Abort(std::atomic<int>& stage) {
+    stage.fetch_or(kAbort, std::memory_order_release);
+    stage.notify_all();
+  }
+  static void Signal(std::atomic<int>& stage, int value) {
+    stage.store(value, std::memory_order_release);
+    stage.notify_all();
+  }
+
+ private:
+  void Loop() {
+    unsigned seen = 0;
+    for (;;) {
+      for (unsigned p; (p = posted_.load(std::memory_order_acquire)) == seen;)
+        posted_.wait(p, std::memory_order_acquire);
+      ++seen;
+      if (stop_.load(std::memory_order_relaxed)) return;
+      try {
+        job_(context_);
+      } catch (...) {
+        error_ = std::current_exception();
+        Abort(worker_stage);
+      }
+      done_.store(seen, std::memory_order_release);
+      done_.notify_one();
+    }
+  }
+
+  std::atomic<unsigned> posted_{0};
+  std::atomic<unsigned> done_{0};
+  std::atomic<bool> stop_{false};
+  void (*job_)(void*) = nullptr;
+  void* context_ = nullptr;
+  std::exception_ptr error_;
+  std::thread thread_;  // last: starts once the members above exist
+};
+
+void TD3::WorkerDeleter::operator()(Worker* w) const {
+  delete w;
+}
+
+TD3::WorkerHandle::WorkerHandle(int threads) : worker_(threads >= 2 ? new Worker : nullptr) {}
+
+TD3::WorkerHandle::WorkerHandle(const WorkerHandle& other)
+    : worker_(other.worker_ ? new Worker : nullptr) {}
+
+TD3::WorkerHandle& TD3::WorkerHandle::operator=(const WorkerHandle& other) {
+  if (!other.worker_)
+    worker_.reset();
+  else if (!worker_)
+    worker_.reset(new Worker);
+  return *this;
+}
+
 TD3Options TD3Options::CleanRLDefaults() {
   return TD3Options{};  // every default above is CleanRL's
 }
 
 TD3Options TD3Options::PaperDefaults() {
   TD3Options o;
-  o.actor_hidden = {400, 300};              // XuanCe actor_hidden_size
-  o.critic_hidden = {400, 300};             // XuanCe critic_hidden_size
-  o.activation = nn::Activation::kRelu;     // XuanCe leaky_relu: not in agents/nn
-  o.actor_optimizer.learning_rate = 1e-3;   // XuanCe actor_learning_rate
-  o.critic_optimizer.learning_rate = 1e-3;  // XuanCe critic_learning_rate
-  o.gamma = 0.99;                           // XuanCe gamma
-  o.tau = 0.005;                            // XuanCe tau
-  o.policy_noise = 0.2;                     // not in XuanCe's config: TD3 paper's 0.2
-  o.noise_clip = 0.5;                       // not in XuanCe's config: TD3 paper's 0.5
-  o.policy_frequency = 2;                   // XuanCe actor_update_delay
-  o.exploration_noise = 0.1;                // XuanCe start/end_noise 0.1
-  o.batch_size = 256;                       // XuanCe batch_size
-  o.buffer_size = 200'000;                  // XuanCe buffer_size
-  o.learning_starts = 25'000;               // XuanCe start_training
+  o.actor_hidden = {400, 300};                // XuanCe actor_hidden_size
+  o.critic_hidden = {400, 300};               // XuanCe critic_hidden_size
+  o.activation = nn::Activation::kLeakyRelu;  // XuanCe leaky_relu (slope 0.01)
+  o.actor_optimizer.learning_rate = 1e-3;     // XuanCe actor_learning_rate
+  o.critic_optimizer.learning_rate = 1e-3;    // XuanCe critic_learning_rate
+  o.gamma = 0.99;                             // XuanCe gamma
+  o.tau = 0.005;                              // XuanCe tau
+  o.policy_noise = 0.2;                       // not in XuanCe's config: TD3 paper's 0.2
+  o.noise_clip = 0.5;                         // not in XuanCe's config: TD3 paper's 0.5
+  o.policy_frequency = 2;                     // XuanCe actor_update_delay
+  o.exploration_noise = 0.1;                  // XuanCe start/end_noise 0.1
+  o.batch_size = 256;                         // XuanCe batch_size
+  o.buffer_size = 200'000;                    // XuanCe buffer_size
+  o.learning_starts = 25'000;                 // XuanCe start_training
   return o;
 }
 
@@ -106,6 +223,8 @@ void TD3Options::Validate(std::string_view field) const {
   if (learning_starts < 0)
     ThrowInvalid(f + ".learning_starts",
                  "must be >= 0 (got " + std::to_string(learning_starts) + ")");
+  if (threads < 1 || threads > 2)
+    ThrowInvalid(f + ".threads", "must be 1 or 2 (got " + std::to_string(threads) + ")");
 }
 
 TD3::TD3(int obs_dim,
@@ -128,7 +247,8 @@ TD3::TD3(int obs_dim,
       qf2_target_(qf1_.options()),
       actor_adam_(actor_, options_.actor_optimizer),
       qf1_adam_(qf1_, options_.critic_optimizer),
-      qf2_adam_(qf2_, options_.critic_optimizer) {
+      qf2_adam_(qf2_, options_.critic_optimizer),
+      worker_(options_.threads) {
   // CleanRL's construction order: actor, qf1, qf2 drawn; targets load_state_dict copies.
   nn::InitPyTorchDefault(actor_, init_rng);
   nn::InitPyTorchDefault(qf1_, init_rng);
@@ -164,23 +284,18 @@ void TD3::EnsureBatch(Eigen::Index b) {
   next_in_.resize(obs_dim_ + act, b);
   target_q_.resize(1, b);
   critic_in_.resize(obs_dim_ + act, b);
-  dq_.resize(1, b);
+  dq_[0].resize(1, b);
+  dq_[1].resize(1, b);
   actor_in_.resize(obs_dim_ + act, b);
   mu_.resize(act, b);
   action_grad_.resize(act, b);
   ones_.setOnes(1, b);
 }
 
-TD3UpdateStats TD3::Update(const ReplayBatch& batch, Rng& rng, ActionGradientTransform* transform) {
-  RequireBatchShape(batch, obs_dim_, action_dim());
+void TD3::TargetActions(const ReplayBatch& batch, Rng& rng) {
   const Eigen::Index b = batch.size();
-  EnsureBatch(b);
   const int act = action_dim();
-  const auto gamma = static_cast<float>(options_.gamma);
-  TD3UpdateStats stats;
-  stats.update = ++num_updates_;
-
-  // --- Target-policy smoothing: ε = clip(policy_noise · z, ±noise_clip) ⊙ scale (TD3 paper §5.3).
+  // Target-policy smoothing: ε = clip(policy_noise · z, ±noise_clip) ⊙ scale (TD3 paper §5.3).
   const auto sigma = static_cast<float>(options_.policy_noise);
   const auto clip = static_cast<float>(options_.noise_clip);
   for (Eigen::Index i = 0; i < b; ++i)
@@ -194,32 +309,63 @@ TD3UpdateStats TD3::Update(const ReplayBatch& batch, Rng& rng, ActionGradientTra
     for (int j = 0; j < act; ++j)
       next_in_(obs_dim_ + j, i) =
           std::clamp(next_in_(obs_dim_ + j, i), bounds_.low[j], bounds_.high[j]);
+}
 
-  // --- Clipped double-Q target: y = r + γ (1 − d) min(Q1'(s', a'), Q2'(s', a')).
-  target_q_ = qf1_target_.Forward(next_in_);           // Q1'(s', a'), overwritten by y below
-  const auto q2_next = qf2_target_.Forward(next_in_);  // Q2'(s', a')
-  for (Eigen::Index i = 0; i < b; ++i) {
+void TD3::Targets(const ReplayBatch& batch) {
+  // Clipped double-Q target y = r + γ (1 − d) min(Q1'(s', a'), Q2'(s', a')); target_q_ holds Q1'
+  // on entry, qf2_target_'s last Forward is Q2'.
+  const auto gamma = static_cast<float>(options_.gamma);
+  const auto q2_next = qf2_target_.output();
+  for (Eigen::Index i = 0; i < batch.size(); ++i) {
     const float min_q = std::min(target_q_(0, i), q2_next(0, i));
     target_q_(0, i) = batch.reward(0, i) + ((1.0f - batch.terminated(0, i)) * gamma) * min_q;
   }
+}
 
-  // --- Critic losses L_k = mean (Q_k(s, a) − y)² and one Adam step each; dL/dQ_k = 2 (Q_k − y)/B.
+void TD3::CriticStep(int k, double& sum_q, double& sum_sq) {
+  // L_k = mean (Q_k(s, a) − y)², dL/dQ_k = 2 (Q_k − y)/B, on critic k's last Forward (on [s; a]).
+  nn::Mlp& critic = k == 0 ? qf1_ : qf2_;
+  Eigen::MatrixXf& dq = dq_[k];
+  const auto q = critic.output();
+  const float two_over_b = 2.0f / static_cast<float>(q.cols());
+  for (Eigen::Index i = 0; i < q.cols(); ++i) {
+    const float residual = q(0, i) - target_q_(0, i);
+    dq(0, i) = two_over_b * residual;
+    sum_q += q(0, i);
+    sum_sq += static_cast<double>(residual) * residual;
+  }
+  critic.Backward(dq, nn::ParamGrad::kOverwrite);
+  (k == 0 ? qf1_adam_ : qf2_adam_).Step(critic);
+}
+
+TD3UpdateStats TD3::Update(const ReplayBatch& batch, Rng& rng, ActionGradientTransform* transform) {
+  RequireBatchShape(batch, obs_dim_, action_dim());
+  const Eigen::Index b = batch.size();
+  EnsureBatch(b);
+  TD3UpdateStats stats;
+  stats.update = ++num_updates_;
   critic_in_.topRows(obs_dim_) = batch.obs;
-  critic_in_.bottomRows(act) = batch.action;
-  const float two_over_b = 2.0f / static_cast<float>(b);
+  critic_in_.bottomRows(action_dim()) = batch.action;
   double sum_q[2] = {0.0, 0.0}, sum_sq[2] = {0.0, 0.0};
-  nn::Mlp* critics[2] = {&qf1_, &qf2_};
-  nn::Adam* adams[2] = {&qf1_adam_, &qf2_adam_};
-  for (int k = 0; k < 2; ++k) {
-    const auto q = critics[k]->Forward(critic_in_);
-    for (Eigen::Index i = 0; i < b; ++i) {
-      const float residual = q(0, i) - target_q_(0, i);
-      dq_(0, i) = two_over_b * residual;
-      sum_q[k] += q(0, i);
-      sum_sq[k] += static_cast<double>(residual) * residual;
+  if (worker_.get() != nullptr) {
+    UpdateTwoThreads(batch, rng, transform, stats, sum_q, sum_sq);
+  } else {
+    TargetActions(batch, rng);                     // ε, a'
+    target_q_ = qf1_target_.Forward(next_in_);     // Q1'(s', a'), overwritten by y
+    qf2_target_.Forward(next_in_);                 // Q2'(s', a')
+    Targets(batch);                                // y
+    for (int k = 0; k < 2; ++k) {                  // one Adam step on each critic
+      (k == 0 ? qf1_ : qf2_).Forward(critic_in_);  // Q_k(s, a)
+      CriticStep(k, sum_q[k], sum_sq[k]);
     }
-    critics[k]->Backward(dq_, nn::ParamGrad::kOverwrite);
-    adams[k]->Step(*critics[k]);
+    // Delayed actor and target updates, every policy_frequency-th update.
+    if (num_updates_ % options_.policy_frequency == 0) {
+      stats.actor_updated = true;
+      stats.actor_loss = UpdateActor(batch.obs, transform);
+      nn::PolyakUpdate(actor_, actor_target_, options_.tau);  // θ' ← τ θ + (1 − τ) θ'
+      nn::PolyakUpdate(qf1_, qf1_target_, options_.tau);      // φ1' ← τ φ1 + (1 − τ) φ1'
+      nn::PolyakUpdate(qf2_, qf2_target_, options_.tau);      // φ2' ← τ φ2 + (1 − τ) φ2'
+    }
   }
   const double inv_b = 1.0 / static_cast<double>(b);
   stats.qf1_loss = sum_sq[0] * inv_b;
@@ -227,16 +373,83 @@ TD3UpdateStats TD3::Update(const ReplayBatch& batch, Rng& rng, ActionGradientTra
   stats.qf1_mean = sum_q[0] * inv_b;
   stats.qf2_mean = sum_q[1] * inv_b;
   stats.target_mean = target_q_.cast<double>().mean();
-
-  // --- Delayed actor and target updates, every policy_frequency-th update.
-  if (num_updates_ % options_.policy_frequency == 0) {
-    stats.actor_updated = true;
-    stats.actor_loss = UpdateActor(batch.obs, transform);
-    nn::PolyakUpdate(actor_, actor_target_, options_.tau);  // θ' ← τ θ + (1 − τ) θ'
-    nn::PolyakUpdate(qf1_, qf1_target_, options_.tau);      // φ1' ← τ φ1 + (1 − τ) φ1'
-    nn::PolyakUpdate(qf2_, qf2_target_, options_.tau);      // φ2' ← τ φ2 + (1 − τ) φ2'
-  }
   return stats;
+}
+
+// The worker's share (see the top of td3.h); the caller's is UpdateTwoThreads. If the caller
+// aborts (an exception in its part, e.g. from the transform), the worker stops at its next wait:
+// the Polyak updates wait for the actor step, so that an exception leaves the same state as with
+// one thread (both critics stepped, no target moved).
+void TD3::WorkerPart() {
+  Worker& w = *worker_.get();
+  qf1_.Forward(critic_in_);  // Q1(s, a) for the caller's CriticStep(0)
+  if (!Worker::WaitFor(w.main_stage, Worker::kTargetActionsReady)) return;
+  qf2_target_.Forward(next_in_);  // Q2'(s', a')
+  Worker::Signal(w.worker_stage, Worker::kTargetCriticTwoDone);
+  if (worker_actor_update_) {
+    mu_ = actor_.Forward(worker_batch_->obs);  // μ_θ(s): θ does not change before the actor step
+    Worker::Signal(w.worker_stage, Worker::kActorForwardDone);
+  }
+  qf2_.Forward(critic_in_);  // Q2(s, a)
+  if (!Worker::WaitFor(w.main_stage, Worker::kTargetsReady)) return;
+  CriticStep(1, worker_sum_q_, worker_sum_sq_);
+  if (worker_actor_update_) {
+    if (!Worker::WaitFor(w.main_stage, Worker::kActorStepped)) return;
+    nn::PolyakUpdate(qf1_, qf1_target_, options_.tau);  // φ1' ← τ φ1 + (1 − τ) φ1'
+    nn::PolyakUpdate(qf2_, qf2_target_, options_.tau);  // φ2' ← τ φ2 + (1 − τ) φ2'
+  }
+}
+
+void TD3::UpdateTwoThreads(const ReplayBatch& batch,
+                           Rng& rng,
+                           ActionGradientTransform* transform,
+                           TD3UpdateStats& stats,
+                           double sum_q[2],
+                           double sum_sq[2]) {
+  Worker& w = *worker_.get();
+  const bool actor_update = num_updates_ % options_.policy_frequency == 0;
+  worker_batch_ = &batch;
+  worker_actor_update_ = actor_update;
+  worker_sum_q_ = worker_sum_sq_ = 0.0;
+  w.Post([](void* self) { static_cast<TD3*>(self)->WorkerPart(); }, this);
+  // Whatever happens here (a throwing transform), the worker is stopped and joined before Update
+  // returns or unwinds, so it never outlives the step it works on.
+  struct Join {
+    Worker& w;
+    bool finished = false;
+    ~Join() {
+      if (finished) return;
+      Worker::Abort(w.main_stage);
+      w.WaitDone();
+    }
+  } join{w};
+  // A wait for the worker; if the worker aborted on an exception, rethrows it.
+  auto need = [&w](int stage) {
+    if (!Worker::WaitFor(w.worker_stage, stage)) w.Wait();
+  };
+
+  TargetActions(batch, rng);
+  Worker::Signal(w.main_stage, Worker::kTargetActionsReady);
+  target_q_ = qf1_target_.Forward(next_in_);  // Q1'(s', a')
+  need(Worker::kTargetCriticTwoDone);
+  Targets(batch);
+  Worker::Signal(w.main_stage, Worker::kTargetsReady);
+  CriticStep(0, sum_q[0], sum_sq[0]);  // the worker ran qf1's Forward before Q2'
+  if (actor_update) {
+    need(Worker::kActorForwardDone);
+    stats.actor_updated = true;
+    stats.actor_loss =
+        DeterministicPolicyGradientAfterForward(actor_, qf1_, batch.obs, actor_in_, mu_,
+                                                action_grad_, ones_, transform, num_actor_updates_);
+    actor_adam_.Step(actor_);
+    ++num_actor_updates_;
+    Worker::Signal(w.main_stage, Worker::kActorStepped);
+    nn::PolyakUpdate(actor_, actor_target_, options_.tau);  // θ' ← τ θ + (1 − τ) θ'
+  }
+  join.finished = true;
+  w.Wait();  // rethrows the worker's exception, if any
+  sum_q[1] = worker_sum_q_;
+  sum_sq[1] = worker_sum_sq_;
 }
 
 double TD3::ComputeActorGradient(const Eigen::Ref<const Eigen::MatrixXf>& states,

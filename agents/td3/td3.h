@@ -24,6 +24,18 @@
 // their concatenated parameters; Adam is element-wise with a shared step count, so two Adams
 // (one per critic) compute the same numbers.
 //
+// Threads (TD3Options::threads): with 2, one Update runs on the calling thread and on one
+// persistent worker thread that the agent owns (started at construction, idle between updates).
+// The twin critics are independent, so each thread takes one of them: the worker runs Q1's forward
+// on [s; a], the target critic Q2' (once a' is there), on delayed updates the actor's forward μ(s),
+// then Q2's forward, backward and Adam step once y is there, and, once the actor has stepped, the
+// Polyak updates of φ1' and φ2'; the caller's thread runs the smoothing noise, a', Q1', y, Q1's
+// backward and Adam step, then the actor step and θ'. An exception (e.g. from the transform)
+// stops both threads at the same point as one thread would stop. Every network sees the same
+// operations on the same inputs as with one thread, so the result is bit-identical to threads = 1
+// (tests/agents/td3_test.cc checks every parameter). The transform, the Rng and the stats stay on
+// the caller's thread.
+//
 // Allocation: every workspace is sized at construction for options.batch_size; Update, Act and
 // Explore do not touch the heap (a batch of another size re-sizes the workspaces once).
 // Randomness: only through the Rng the caller passes (smoothing noise: B·action_dim normals per
@@ -33,6 +45,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <iosfwd>
+#include <memory>
 #include <string_view>
 #include <vector>
 
@@ -64,14 +77,17 @@ struct TD3Options {
   int batch_size = 256;
   std::int64_t buffer_size = 1'000'000;
   std::int64_t learning_starts = 25'000;
+  // Threads of one Update: 1 (default) or 2 (the twin critics concurrently, bit-identical
+  // results; see the top of this file). Not a CleanRL setting.
+  int threads = 1;
 
   // The fields above: CleanRL td3_continuous_action.py (vwxyzjn/cleanrl@fe8d8a03, Args).
   static TD3Options CleanRLDefaults();
   // XuanCe's TD3 MuJoCo config (agi-brain/xuance@4f0b05b2, configs/td3/mujoco.yaml), which the
   // paper (§5) says it used: actor and critic [400, 300], lr 1e-3 / 1e-3, buffer 200k, batch 256,
-  // γ 0.99, τ 0.005, exploration 0.1, start_training 25k, actor_update_delay 2. Deviations:
-  // XuanCe's leaky_relu is not in agents/nn, so ReLU; policy_noise / noise_clip are not in that
-  // config, so TD3's own 0.2 / 0.5; XuanCe steps 4 parallel envs per iteration (a loop setting).
+  // γ 0.99, τ 0.005, exploration 0.1, start_training 25k, actor_update_delay 2, leaky_relu
+  // (torch's slope 0.01). Deviations: policy_noise / noise_clip are not in that config, so TD3's
+  // own 0.2 / 0.5; XuanCe steps 4 parallel envs per iteration (a loop setting).
   static TD3Options PaperDefaults();
   // RLtools' standalone Pendulum TD3 (rl-tools@9acdf5c, src/rl/environments/pendulum/td3/cpu/
   // standalone.cpp; ../shared/anchors/rl-benchmarks.md §4c): 64-64 ReLU, Adam lr 1e-3 with ε 1e-7
@@ -134,6 +150,7 @@ class TD3 {
   int action_dim() const { return bounds_.dim(); }
   std::int64_t num_updates() const { return num_updates_; }
   std::int64_t num_actor_updates() const { return num_actor_updates_; }
+  int threads() const { return options_.threads; }
 
   nn::Mlp& actor() { return actor_; }
   nn::Mlp& actor_target() { return actor_target_; }
@@ -161,7 +178,38 @@ class TD3 {
   void Load(std::istream& in);
 
  private:
+  // The persistent worker thread of threads = 2 (td3.cc). A copied agent gets its own worker.
+  class Worker;
+  struct WorkerDeleter {
+    void operator()(Worker* w) const;
+  };
+  class WorkerHandle {
+   public:
+    explicit WorkerHandle(int threads);
+    WorkerHandle(const WorkerHandle& other);
+    WorkerHandle& operator=(const WorkerHandle& other);
+    WorkerHandle(WorkerHandle&&) noexcept = default;
+    WorkerHandle& operator=(WorkerHandle&&) noexcept = default;
+    ~WorkerHandle() = default;
+    Worker* get() const { return worker_.get(); }
+
+   private:
+    std::unique_ptr<Worker, WorkerDeleter> worker_;
+  };
+
   void EnsureBatch(Eigen::Index b);
+  // The steps of Update, each on its own networks, so that one or two threads run the same code.
+  void TargetActions(const ReplayBatch& batch, Rng& rng);  // ε, a' into next_in_
+  void Targets(const ReplayBatch& batch);                  // y from Q1' (target_q_) and Q2'
+  // Critic k's backward pass and Adam step on the last Forward on critic_in_; sums for the stats.
+  void CriticStep(int k, double& sum_q, double& sum_sq);
+  void UpdateTwoThreads(const ReplayBatch& batch,
+                        Rng& rng,
+                        ActionGradientTransform* transform,
+                        TD3UpdateStats& stats,
+                        double sum_q[2],
+                        double sum_sq[2]);
+  void WorkerPart();  // the worker's share of UpdateTwoThreads
 
   TD3Options options_;
   int obs_dim_;
@@ -176,13 +224,19 @@ class TD3 {
   Eigen::MatrixXf next_in_;      // [s'; a']      (obs + act) × B
   Eigen::MatrixXf target_q_;     // y             1 × B
   Eigen::MatrixXf critic_in_;    // [s; a]        (obs + act) × B
-  Eigen::MatrixXf dq_;           // dL/dQ         1 × B
+  Eigen::MatrixXf dq_[2];        // dL/dQ_k       1 × B, one per critic
   Eigen::MatrixXf actor_in_;     // [s; μ(s)]     (obs + act) × B
   Eigen::MatrixXf mu_;           // μ(s)          act × B
   Eigen::MatrixXf action_grad_;  // g = ∂Q1/∂a   act × B
   Eigen::MatrixXf ones_;         // 1             1 × B
   Eigen::MatrixXf obs_one_;      // acting input  obs × 1
   Eigen::VectorXf act_one_;      // acting output act
+
+  // threads = 2: the worker, and what its part of the current Update needs.
+  WorkerHandle worker_;
+  const ReplayBatch* worker_batch_ = nullptr;
+  bool worker_actor_update_ = false;
+  double worker_sum_q_ = 0.0, worker_sum_sq_ = 0.0;
 };
 
 }  // namespace mnemo::agents

@@ -6,6 +6,7 @@
 
 #include "core/errors.h"
 #include "core/float32.h"
+#include "envs/box2d/box2d_math.h"
 #include "envs/builtin_envs.h"
 #include "envs/registry.h"
 
@@ -18,13 +19,9 @@ namespace {
 constexpr std::uint16_t kTerrainCategory = 0x0001;
 constexpr std::uint16_t kWalkerCategory = 0x0020;
 
-b2Vec2 Vec(double x, double y) {
-  return b2Vec2(static_cast<float>(x), static_cast<float>(y));
-}
+using box2d_math::Vec;
 
-double Sign(double x) {
-  return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0);
-}
+using box2d_math::Sign;
 
 double Clip01(double x) {
   return std::clamp(x, 0.0, 1.0);
@@ -44,7 +41,7 @@ class LidarCallback : public b2RayCastCallback {
   float fraction_ = 1.0f;
 };
 
-Space ObservationSpace() {
+Space BipedalWalkerObservationSpace() {
   constexpr double pi = std::numbers::pi;
   Eigen::VectorXd low(24), high(24);
   low << -pi, -5, -5, -5, -pi, -5, -pi, -5, -0.0, -pi, -5, -pi, -5, -0.0,
@@ -62,7 +59,7 @@ void BipedalWalkerOptions::Read(OptionReader& reader) {
 BipedalWalker::BipedalWalker(const BipedalWalkerOptions& options, std::string id)
     : options_(options),
       id_(std::move(id)),
-      observation_space_(ObservationSpace()),
+      observation_space_(BipedalWalkerObservationSpace()),
       action_space_(Space::Box(4, -1.0, 1.0, DType::kFloat32)) {}
 
 BipedalWalker::BipedalWalker(const BipedalWalkerOptions& options)

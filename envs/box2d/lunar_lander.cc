@@ -8,6 +8,7 @@
 
 #include "core/errors.h"
 #include "core/float32.h"
+#include "envs/box2d/box2d_math.h"
 #include "envs/builtin_envs.h"
 #include "envs/registry.h"
 
@@ -24,7 +25,7 @@ constexpr std::uint16_t kMoonCategory = 0x0001;
 constexpr std::uint16_t kLanderCategory = 0x0010;
 constexpr std::uint16_t kLegCategory = 0x0020;
 
-Space ObservationSpace() {
+Space LunarLanderObservationSpace() {
   const double pi = std::numbers::pi;
   Eigen::VectorXd high(8);
   high << 1.5, 1.5, 5.0, 5.0, pi, 5.0, 1.0, 1.0;  // v2 declared bounds (§15.3.7)
@@ -33,9 +34,7 @@ Space ObservationSpace() {
   return Space::Box(low, high, DType::kFloat32);
 }
 
-b2Vec2 Vec(double x, double y) {
-  return b2Vec2(static_cast<float>(x), static_cast<float>(y));
-}
+using box2d_math::Vec;
 
 double WindProfile(int idx) {  // tanh(sin(0.02 k) + sin(0.01 π k)) ∈ (−1, 1)
   return std::tanh(std::sin(0.02 * idx) + std::sin(std::numbers::pi * 0.01 * idx));
@@ -84,7 +83,7 @@ void LunarLanderOptions::Validate(const std::string& id) const {
 LunarLander::LunarLander(const LunarLanderOptions& options, std::string id)
     : options_(options),
       id_(std::move(id)),
-      observation_space_(ObservationSpace()),
+      observation_space_(LunarLanderObservationSpace()),
       action_space_(options.continuous ? Space::Box(2, -1.0, 1.0, DType::kFloat32)
                                        : Space::Discrete(4)),
       listener_(std::make_unique<ContactListener>(this)) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <memory>
 
+#include "envs/box2d/box2d_math.h"
 #include "envs/builtin_envs.h"
 
 namespace mnemo::envs {
@@ -20,9 +21,7 @@ constexpr double kMaxTilt = 0.4, kMaxTiltLow = 0.15;     // rad
 constexpr double kKiY = 2.0, kMaxIy = 6.0;  // vertical integral (1/s², m/s²): unknown gravity
 constexpr double kDt = 1.0 / 50.0;
 
-double Sign(double x) {
-  return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0);
-}
+using box2d_math::Sign;
 
 }  // namespace
 

@@ -10,7 +10,7 @@
 namespace mnemo::envs {
 namespace {
 
-constexpr char kName[] = "NormalizeObservation statistics";
+constexpr char kNormalizeObservationName[] = "NormalizeObservation statistics";
 
 const Space& CheckedBox(const Env& inner) {
   if (inner.observation_space().is_discrete())
@@ -58,8 +58,8 @@ void NormalizeObservation::SaveStatistics(std::ostream& out) const {
 }
 
 void NormalizeObservation::LoadStatistics(std::istream& in) {
-  stats_io::ExpectHeader(in, kName, "normalize_observation");
-  obs_rms_.Load(in, kName);
+  stats_io::ExpectHeader(in, kNormalizeObservationName, "normalize_observation");
+  obs_rms_.Load(in, kNormalizeObservationName);
 }
 
 }  // namespace mnemo::envs

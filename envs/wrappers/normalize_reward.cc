@@ -9,7 +9,7 @@
 namespace mnemo::envs {
 namespace {
 
-constexpr char kName[] = "NormalizeReward statistics";
+constexpr char kNormalizeRewardName[] = "NormalizeReward statistics";
 
 }  // namespace
 
@@ -43,11 +43,11 @@ void NormalizeReward::SaveStatistics(std::ostream& out) const {
 }
 
 void NormalizeReward::LoadStatistics(std::istream& in) {
-  stats_io::ExpectHeader(in, kName, "normalize_reward");
-  stats_io::ExpectKeyword(in, kName, "return");
-  const double discounted_return = stats_io::ReadFinite(in, kName, "return");
+  stats_io::ExpectHeader(in, kNormalizeRewardName, "normalize_reward");
+  stats_io::ExpectKeyword(in, kNormalizeRewardName, "return");
+  const double discounted_return = stats_io::ReadFinite(in, kNormalizeRewardName, "return");
   RunningMeanStd loaded = return_rms_;
-  loaded.Load(in, kName);  // throws before anything changes
+  loaded.Load(in, kNormalizeRewardName);  // throws before anything changes
   return_rms_ = loaded;
   discounted_return_ = discounted_return;
 }

@@ -38,6 +38,9 @@ inline Eigen::VectorXd ForwardDouble(const nn::Mlp& net,
         case nn::Activation::kTanh:
           z = z.array().tanh().matrix();
           break;
+        case nn::Activation::kLeakyRelu:
+          z = z.cwiseMax(0.01 * z);
+          break;
         case nn::Activation::kIdentity:
           break;
       }

@@ -64,6 +64,9 @@ Mat<T> GenericForward(const Mlp& net,
           if (o.activation == Activation::kRelu) {
             if (min_abs_z) *min_abs_z = std::min(*min_abs_z, std::abs(ScalarPart(v)));
             v = v > T(0) ? v : T(0);
+          } else if (o.activation == Activation::kLeakyRelu) {
+            if (min_abs_z) *min_abs_z = std::min(*min_abs_z, std::abs(ScalarPart(v)));
+            v = v > T(0) ? v : T(0.01) * v;  // torch's default negative slope
           } else if (o.activation == Activation::kTanh) {
             v = tanh(v);
           }
@@ -88,8 +91,9 @@ MlpOptions RandomOptions(Rng& rng) {
   o.output_dim = 1 + static_cast<int>(rng.Below(3));
   o.hidden.resize(rng.Below(4));  // 0 to 3 hidden layers
   for (int& w : o.hidden) w = 1 + static_cast<int>(rng.Below(6));
-  const Activation acts[] = {Activation::kRelu, Activation::kTanh, Activation::kIdentity};
-  o.activation = acts[rng.Below(3)];
+  const Activation acts[] = {Activation::kRelu, Activation::kTanh, Activation::kIdentity,
+                             Activation::kLeakyRelu};
+  o.activation = acts[rng.Below(4)];
   const OutputHead heads[] = {OutputHead::kIdentity, OutputHead::kTanh, OutputHead::kScaledTanh};
   o.head = heads[rng.Below(3)];
   if (o.head == OutputHead::kScaledTanh)
@@ -375,7 +379,22 @@ TEST(Mlp, BadOptionsThrowNamingTheField) {
   ExpectInvalid([&] { bad.Validate(); }, "mlp.action_low", "identity");
   ExpectInvalid([] { ParseActivation("gelu", "critic.activation"); }, "critic.activation", "gelu");
   EXPECT_EQ(ParseActivation("tanh", "a"), Activation::kTanh);
+  EXPECT_EQ(ParseActivation("leaky_relu", "a"), Activation::kLeakyRelu);
   EXPECT_EQ(ParseOutputHead("scaled_tanh", "h"), OutputHead::kScaledTanh);
+}
+
+// torch.nn.LeakyReLU(): h = z for z > 0 and 0.01 z otherwise; the gradient is 1 or 0.01.
+TEST(Activations, LeakyReluIsTorchsWithSlopeOneHundredth) {
+  Eigen::MatrixXf h(2, 3);
+  h << -2.0f, 0.0f, 3.0f, -0.5f, 1e-3f, -1e-3f;
+  const Eigen::MatrixXf z = h;
+  ActivateInPlace(Activation::kLeakyRelu, h);
+  for (Eigen::Index i = 0; i < z.size(); ++i)
+    EXPECT_EQ(h(i), z(i) > 0.0f ? z(i) : 0.01f * z(i)) << "entry " << i;
+  Eigen::MatrixXf g = Eigen::MatrixXf::Constant(2, 3, 2.0f);
+  ActivationBackwardInPlace(Activation::kLeakyRelu, h, g);
+  for (Eigen::Index i = 0; i < z.size(); ++i)
+    EXPECT_EQ(g(i), z(i) > 0.0f ? 2.0f : 0.02f) << "entry " << i;
 }
 
 }  // namespace

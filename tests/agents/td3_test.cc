@@ -8,11 +8,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "agents/buffers/replay_buffer.h"
+#include "core/errors.h"
 #include "tests/agents/actor_critic_reference.h"
 #include "tests/agents/allocation_counting.h"
 
@@ -464,6 +466,7 @@ TEST(TD3, PresetsAreValid) {
        {TD3Options::CleanRLDefaults(), TD3Options::PaperDefaults(), TD3Options::RLtoolsPendulum()})
     EXPECT_NO_THROW(o.Validate());
   EXPECT_EQ(TD3Options::PaperDefaults().actor_hidden, (std::vector<int>{400, 300}));
+  EXPECT_EQ(TD3Options::PaperDefaults().activation, nn::Activation::kLeakyRelu);
   EXPECT_EQ(TD3Options::CleanRLDefaults().critic_optimizer.learning_rate, 3e-4);
 }
 
@@ -489,6 +492,8 @@ TEST(TD3, BadOptionsAreRefusedNamingTheField) {
       {"td3.batch_size", [](TD3Options& o) { o.batch_size = 0; }},
       {"td3.buffer_size", [](TD3Options& o) { o.buffer_size = 0; }},
       {"td3.learning_starts", [](TD3Options& o) { o.learning_starts = -1; }},
+      {"td3.threads", [](TD3Options& o) { o.threads = 0; }},
+      {"td3.threads", [](TD3Options& o) { o.threads = 3; }},
   };
   for (const Case& c : cases) {
     TD3Options o = Small();
@@ -567,11 +572,13 @@ class PreallocatedProbeTransform : public ActionGradientTransform {
 TEST(TD3, UpdateStepDoesNotAllocate) {
   if (!mnemo::testing::kAllocationCountingAvailable) GTEST_SKIP() << "malloc cannot be counted";
   struct Shape {
-    int obs, act, hidden;
+    int obs, act, hidden, threads;
   };
-  for (const Shape& shape : {Shape{3, 1, 64}, Shape{11, 3, 256}}) {
+  // threads = 2 counts the worker thread's allocations too (the counter is process-wide).
+  for (const Shape& shape : {Shape{3, 1, 64, 1}, Shape{11, 3, 256, 1}, Shape{11, 3, 256, 2}}) {
     TD3Options o = TD3Options::CleanRLDefaults();
     o.actor_hidden = o.critic_hidden = {shape.hidden, shape.hidden};
+    o.threads = shape.threads;
     const VectorXd low = VectorXd::Constant(shape.act, -1.0), high = -low;
     Rng init(39), rng(40);
     TD3 agent(shape.obs, low, high, o, init);
@@ -593,9 +600,139 @@ TEST(TD3, UpdateStepDoesNotAllocate) {
         agent.RandomAction(rng, a);
       }
     });
-    EXPECT_EQ(allocations, 0) << "hidden " << shape.hidden;
+    EXPECT_EQ(allocations, 0) << "hidden " << shape.hidden << ", threads " << shape.threads;
     EXPECT_EQ(agent.num_actor_updates(), 2);
   }
+}
+
+// Everything an agent has learnt, as bytes (counters, six networks, three Adams).
+std::string Snapshot(const TD3& agent) {
+  std::stringstream out;
+  agent.Save(out);
+  return out.str();
+}
+
+// threads = 2 splits each update over two threads (td3.h); every network must see exactly the
+// same operations, so every bit of the result equals threads = 1's: parameters, Adam moments,
+// counters, stats and the last targets, with and without a transform that probes the critic,
+// for the delayed cadence and for an actor step on every update.
+TEST(TD3, TwoThreadsGiveBitIdenticalResultsToOne) {
+  struct Case {
+    std::vector<int> hidden;
+    int batch, policy_frequency;
+    bool transform;
+  };
+  const Case cases[] = {{{8, 8}, 16, 2, false},
+                        {{8, 8}, 16, 1, true},
+                        {{32, 16}, 48, 2, true},
+                        {{64, 64}, 256, 2, false}};
+  for (const Case& c : cases) {
+    std::vector<std::string> snapshots;
+    std::vector<std::vector<TD3UpdateStats>> stats(2);
+    std::vector<MatrixXf> targets;
+    std::vector<std::uint64_t> next_draws;
+    std::string initial;
+    for (int threads : {1, 2}) {
+      TD3Options o = Small(c.hidden, c.batch);
+      o.policy_frequency = c.policy_frequency;
+      o.threads = threads;
+      Rng init(50), data(51), rng(52);
+      TD3 agent(kObs, kLow, kHigh, o, init);
+      ASSERT_EQ(agent.threads(), threads);
+      if (threads == 1) initial = Snapshot(agent);
+      PreallocatedProbeTransform transform(2, c.batch);
+      for (int n = 0; n < 9; ++n) {
+        const ReplayBatch batch = RandomBatch(kObs, kLow, kHigh, c.batch, data, 0.2);
+        stats[threads - 1].push_back(agent.Update(batch, rng, c.transform ? &transform : nullptr));
+      }
+      snapshots.push_back(Snapshot(agent));
+      targets.push_back(agent.last_targets());
+      next_draws.push_back(rng.Next());  // the update Rng made the same draws
+    }
+    const std::string label = "hidden " + std::to_string(c.hidden[0]) + ", batch " +
+                              std::to_string(c.batch) + ", policy_frequency " +
+                              std::to_string(c.policy_frequency);
+    EXPECT_TRUE(snapshots[0] != initial) << label << ": the updates changed nothing";
+    EXPECT_TRUE(snapshots[0] == snapshots[1]) << label;  // bytes: no dump
+    EXPECT_TRUE(BitsEqual(targets[0], targets[1])) << label;
+    EXPECT_EQ(next_draws[0], next_draws[1]) << label;
+    ASSERT_EQ(stats[0].size(), stats[1].size());
+    for (std::size_t n = 0; n < stats[0].size(); ++n) {
+      const TD3UpdateStats &a = stats[0][n], &b = stats[1][n];
+      EXPECT_EQ(a.update, b.update) << label << ", update " << n;
+      EXPECT_EQ(a.qf1_loss, b.qf1_loss) << label << ", update " << n;
+      EXPECT_EQ(a.qf2_loss, b.qf2_loss) << label << ", update " << n;
+      EXPECT_EQ(a.qf1_mean, b.qf1_mean) << label << ", update " << n;
+      EXPECT_EQ(a.qf2_mean, b.qf2_mean) << label << ", update " << n;
+      EXPECT_EQ(a.target_mean, b.target_mean) << label << ", update " << n;
+      EXPECT_EQ(a.actor_updated, b.actor_updated) << label << ", update " << n;
+      EXPECT_EQ(a.actor_loss, b.actor_loss) << label << ", update " << n;
+    }
+  }
+}
+
+// A copy of a two-thread agent gets its own worker: both continue independently and identically.
+TEST(TD3, CopiedTwoThreadAgentsUpdateIndependently) {
+  TD3Options o = Small();
+  o.threads = 2;
+  Rng init(53), data(54), rng(55);
+  TD3 agent(kObs, kLow, kHigh, o, init);
+  for (int n = 0; n < 3; ++n) agent.Update(RandomBatch(kObs, kLow, kHigh, 16, data), rng);
+  TD3 copy = agent;
+  Rng data2 = data, rng2 = rng;
+  for (int n = 0; n < 4; ++n) {
+    agent.Update(RandomBatch(kObs, kLow, kHigh, 16, data), rng);
+    copy.Update(RandomBatch(kObs, kLow, kHigh, 16, data2), rng2);
+  }
+  EXPECT_EQ(copy.threads(), 2);
+  EXPECT_EQ(agent.num_updates(), 7);
+  EXPECT_TRUE(Snapshot(agent) == Snapshot(copy));
+  TD3Options one = Small();
+  Rng init2(56);
+  TD3 assigned(kObs, kLow, kHigh, one, init2);
+  assigned = copy;  // a one-thread agent takes the copy's threads = 2 and its own worker
+  EXPECT_EQ(assigned.threads(), 2);
+  assigned.Update(RandomBatch(kObs, kLow, kHigh, 16, data2), rng2);
+  EXPECT_EQ(assigned.num_updates(), 8);
+}
+
+// An exception in the caller's part of a two-thread update (here the transform's) reaches the
+// caller and stops the worker where one thread would have stopped (both critics stepped, no
+// target moved): the state matches threads = 1 bit for bit, and the agent keeps updating.
+class ThrowingTransform : public ActionGradientTransform {
+ public:
+  void Apply(const Eigen::Ref<const MatrixXf>&,
+             const Eigen::Ref<const MatrixXf>&,
+             Eigen::Ref<MatrixXf>,
+             CriticProbe&,
+             std::int64_t) override {
+    throw SimulationError("transform failed");
+  }
+};
+
+TEST(TD3, TwoThreadUpdateReportsAThrowingTransformLikeOneThread) {
+  std::vector<std::string> after_throw, at_end;
+  for (int threads : {1, 2}) {
+    TD3Options o = Small();
+    o.threads = threads;
+    Rng init(57), data(58), rng(59);
+    TD3 agent(kObs, kLow, kHigh, o, init);
+    ThrowingTransform transform;
+    agent.Update(RandomBatch(kObs, kLow, kHigh, 16, data), rng, &transform);  // critic only
+    const std::string before = Snapshot(agent);
+    EXPECT_THROW(agent.Update(RandomBatch(kObs, kLow, kHigh, 16, data), rng, &transform),
+                 SimulationError);
+    after_throw.push_back(Snapshot(agent));
+    EXPECT_TRUE(after_throw.back() != before) << "the critics stepped before the transform threw";
+    EXPECT_EQ(agent.num_actor_updates(), 0);
+    const TD3UpdateStats s = agent.Update(RandomBatch(kObs, kLow, kHigh, 16, data), rng);
+    EXPECT_EQ(s.update, 3);
+    const TD3UpdateStats t = agent.Update(RandomBatch(kObs, kLow, kHigh, 16, data), rng);
+    EXPECT_TRUE(t.actor_updated);
+    at_end.push_back(Snapshot(agent));
+  }
+  EXPECT_TRUE(after_throw[0] == after_throw[1]);
+  EXPECT_TRUE(at_end[0] == at_end[1]);
 }
 
 }  // namespace

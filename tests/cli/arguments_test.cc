@@ -16,9 +16,7 @@ using mnemo::clitest::RunOptions;
 using mnemo::clitest::RunResult;
 using mnemo::clitest::TempDir;
 
-bool Contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
+using mnemo::clitest::Contains;
 
 void ExpectUsageError(const std::vector<std::string>& args, const std::vector<std::string>& named) {
   const RunResult run = RunMnemo(args, RunOptions().Timeout(5));
@@ -97,9 +95,10 @@ TEST(CliArguments, NonFiniteOptionValuesAreRefused) {
 
 TEST(CliArguments, UnknownSubcommandIsNamedWithTheValidOnes) {
   MNEMO_REQUIRE_MNEMO_BINARY();
-  ExpectUsageError({"orcale"}, {"'orcale'", "audit, env, oracle", "did you mean 'oracle'"});
+  ExpectUsageError({"orcale"},
+                   {"'orcale'", "audit, env, eval, oracle, train", "did you mean 'oracle'"});
   ExpectUsageError({"env", "lst"}, {"'lst'", "describe, list, rollout", "did you mean 'list'"});
-  ExpectUsageError({}, {"a subcommand is required", "audit, env, oracle"});
+  ExpectUsageError({}, {"a subcommand is required", "audit, env, eval, oracle, train"});
   ExpectUsageError({"env"}, {"a subcommand is required", "describe, list, rollout"});
   ExpectUsageError({"audit", "--no-such-flag"}, {"--no-such-flag"});
 }

@@ -27,9 +27,7 @@ using mnemo::clitest::Snapshot;
 using mnemo::clitest::TempDir;
 using mnemo::clitest::WriteFile;
 
-bool Contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
+using mnemo::clitest::Contains;
 
 mode_t TypeOf(const std::string& path) {
   struct stat st {};

@@ -323,6 +323,11 @@ inline bool MakeCharDevice(const std::string& path, unsigned major, unsigned min
   return mknod(path.c_str(), S_IFCHR | 0666, makedev(major, minor)) == 0;
 }
 
+// True when `part` occurs in `text`.
+inline bool Contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
 }  // namespace mnemo::clitest
 
 // Skips (locally) or fails (CI, MNEMO_NO_SKIP=1) a test when the mnemo binary has not been built.

@@ -21,7 +21,7 @@ Ant& AsAnt(Env& env) {
   return dynamic_cast<Ant&>(env.Unwrapped());
 }
 
-Eigen::VectorXd RandomAction(Rng& rng, double bound = 1.0) {
+Eigen::VectorXd AntRandomAction(Rng& rng, double bound = 1.0) {
   return testing::RandomAction(rng, 8, bound);
 }
 
@@ -240,7 +240,7 @@ TEST(Ant, ObservationIsQposWithoutXyThenQvel) {
   EXPECT_EQ(obs.head(13), ant.qpos().tail(13));
   EXPECT_EQ(obs.tail(14), ant.qvel());
   Rng rng(2);
-  obs = env->Step(RandomAction(rng)).observation;
+  obs = env->Step(AntRandomAction(rng)).observation;
   EXPECT_EQ(obs.head(13), ant.qpos().tail(13));
   EXPECT_EQ(obs.tail(14), ant.qvel());  // unclipped
   auto with_xy = MakeUnlimited("Ant-v4", {{"exclude_current_positions_from_observation", false}});
@@ -254,7 +254,7 @@ TEST(Ant, ObservationIsQposWithoutXyThenQvel) {
 StepResult StepUntilStrongContacts(Env& env, Rng& rng) {
   MujocoEnv& m = AsMujoco(env);
   for (int t = 0; t < 200; ++t) {
-    StepResult r = env.Step(RandomAction(rng));
+    StepResult r = env.Step(AntRandomAction(rng));
     if (m.data()->ncon > 0 && RawCfrcExt(m).cwiseAbs().maxCoeff() > 1.5) return r;
   }
   ADD_FAILURE() << "no contact force beyond the clip range in 200 steps";
@@ -342,7 +342,7 @@ TEST(Ant, RewardTermsFollowTheirFormulas) {
     Rng rng(9);
     bool saw_contact_cost = false;
     for (int t = 0; t < 100; ++t) {
-      const Eigen::VectorXd a = RandomAction(rng, 1.5);
+      const Eigen::VectorXd a = AntRandomAction(rng, 1.5);
       const double x_before = ant.data()->xpos[3], y_before = ant.data()->xpos[4];
       const StepResult r = env->Step(a);
       const double x_after = ant.data()->xpos[3], y_after = ant.data()->xpos[4];
@@ -385,7 +385,7 @@ TEST(Ant, ForwardRewardUsesTheStaleTorsoXpos) {
   int differing = 0;
   for (int t = 0; t < 20; ++t) {
     const double stale_before = ant.data()->xpos[3];
-    const StepResult r = env->Step(RandomAction(rng));
+    const StepResult r = env->Step(AntRandomAction(rng));
     mj_copyData(fresh, ant.model(), ant.data());
     mj_forward(ant.model(), fresh);
     const double fresh_after = fresh->xpos[3];
@@ -517,7 +517,7 @@ TEST(Ant, V5OptionsWeightTheForwardRewardAndPickTheMainBody) {
   Rng rng(14);
   for (int t = 0; t < 10; ++t) {
     const double x_before = ant.data()->xpos[3 * 4];
-    const StepResult r = env->Step(RandomAction(rng));
+    const StepResult r = env->Step(AntRandomAction(rng));
     const double x_velocity = (ant.data()->xpos[3 * 4] - x_before) / 0.05;  // front-left foot
     EXPECT_EQ(r.info.at("x_velocity"), x_velocity);
     EXPECT_EQ(r.info.at("reward_forward"), 2.0 * x_velocity);

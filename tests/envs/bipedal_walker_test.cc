@@ -13,6 +13,7 @@
 #include "envs/box2d/bipedal_walker_heuristic.h"
 #include "envs/heuristic.h"
 #include "envs/wrappers/time_limit.h"
+#include "tests/envs/box2d_testing.h"
 #include "tests/envs/env_testing.h"
 
 namespace mnemo::envs {
@@ -24,7 +25,7 @@ BipedalWalker& AsWalker(Env& env) {
   return dynamic_cast<BipedalWalker&>(env.Unwrapped());
 }
 
-Eigen::VectorXd RandomAction(Rng& rng) {
+Eigen::VectorXd BipedalWalkerRandomAction(Rng& rng) {
   Eigen::VectorXd a(4);
   for (int i = 0; i < 4; ++i) a(i) = rng.Uniform(-1.0, 1.0);
   return a;
@@ -306,7 +307,7 @@ TEST(BipedalWalker, ObservationScalingsAndBounds) {
   Rng rng(8);
   bool saw_contact = false, saw_lidar_hit = false;
   for (int t = 0; t < 300; ++t) {
-    const StepResult r = env->Step(RandomAction(rng));
+    const StepResult r = env->Step(BipedalWalkerRandomAction(rng));
     const Eigen::VectorXd& o = r.observation;
     ASSERT_EQ(o.size(), 24);
     for (int i = 0; i < 24; ++i) ASSERT_EQ(o(i), F32(o(i))) << "float32 entry " << i;
@@ -362,7 +363,8 @@ TEST(BipedalWalker, RewardTermsAddUpAndFollowTheirFormulas) {
   Rng rng(2);
   double x_prev = w.hull()->GetPosition().x, angle_prev = w.hull()->GetAngle();
   for (int t = 0; t < 200; ++t) {
-    Eigen::VectorXd a = 1.5 * RandomAction(rng);  // beyond the box: the cost clips |a| at 1
+    Eigen::VectorXd a =
+        1.5 * BipedalWalkerRandomAction(rng);  // beyond the box: the cost clips |a| at 1
     const StepResult r = env->Step(a);
     if (r.terminated) break;
     double cost = 0.0;
@@ -428,15 +430,7 @@ TEST(BipedalWalker, HipObservationsCountFromTheReferenceAngleAtReset) {
   }
 }
 
-// A joint angle pressed against a limit by its motor: Box2D 2.4.1 stops motion into a limit at
-// the velocity level and its position solver pushes back only what lies more than b2_angularSlop
-// (2°) beyond it, so the angle rests between the limit and b2_angularSlop past it. 1e-4 on the
-// near side is float rounding.
-void ExpectPressedOnLimit(double angle, double limit, bool upper, const std::string& what) {
-  const double beyond = upper ? angle - limit : limit - angle;
-  EXPECT_GE(beyond, -1e-4) << what << ": " << angle << " short of the limit " << limit;
-  EXPECT_LE(beyond, b2_angularSlop) << what << ": " << angle << " too far past " << limit;
-}
+using testing::ExpectPressedOnLimit;
 
 // The hip limits [−0.8, 1.1] count from the reference i·0.05: driven hard against its limits (the
 // walker lifted clear of the terrain, each motor at full torque), the thigh of leg i stops at
@@ -527,12 +521,12 @@ TEST(BipedalWalker, SameSeedSameTrajectory) {
   Rng rng(5);
   used->Reset(77);
   for (int t = 0; t < 150; ++t)
-    if (used->Step(RandomAction(rng)).terminated) used->Reset();
+    if (used->Step(BipedalWalkerRandomAction(rng)).terminated) used->Reset();
   Eigen::VectorXd a = fresh->Reset(42), b = used->Reset(42);
   ASSERT_EQ(a, b);
   Rng actions(6);
   for (int t = 0; t < 150; ++t) {
-    const Eigen::VectorXd act = RandomAction(actions);
+    const Eigen::VectorXd act = BipedalWalkerRandomAction(actions);
     const StepResult ra = fresh->Step(act), rb = used->Step(act);
     ASSERT_EQ(ra.observation, rb.observation) << t;
     ASSERT_EQ(ra.reward, rb.reward) << t;
@@ -585,7 +579,7 @@ TEST(BipedalWalker, RandomPolicyReturnIsInTheFamiliarRange) {
     env->Reset(100 + e);
     double ret = 0.0;
     for (;;) {
-      const StepResult r = env->Step(RandomAction(rng));
+      const StepResult r = env->Step(BipedalWalkerRandomAction(rng));
       ret += r.reward;
       if (r.terminated || r.truncated) break;
     }

@@ -25,7 +25,7 @@ Eigen::VectorXd Action(double a) {
 const double kTheta12 = 12.0 * std::numbers::pi / 180.0;
 
 // The spec's equations, written out again.
-Eigen::Vector4d SpecStep(const Eigen::Vector4d& s, int action, bool euler = true) {
+Eigen::Vector4d CartPoleSpecStep(const Eigen::Vector4d& s, int action, bool euler = true) {
   const double g = 9.8, mp = 0.1, M = 1.1, l = 0.5, tau = 0.02;
   const double F = action == 1 ? 10.0 : -10.0;
   const double x = s(0), xd = s(1), th = s(2), thd = s(3);
@@ -70,7 +70,7 @@ TEST(CartPole, OneStepIsExplicitEulerOnTheSpecEquations) {
     for (const int a : {0, 1}) {
       cp.SetState(s);
       const StepResult r = env->Step(Action(a));
-      const Eigen::Vector4d e = SpecStep(s, a);
+      const Eigen::Vector4d e = CartPoleSpecStep(s, a);
       for (int i = 0; i < 4; ++i)
         EXPECT_NEAR(cp.state()(i), e(i), 1e-14 * (1 + std::abs(e(i)))) << i << " a=" << a;
       // Explicit Euler: the positions move by the *old* velocities.
@@ -94,7 +94,7 @@ TEST(CartPole, SemiImplicitIntegratorUpdatesTheVelocitiesFirst) {
   const Eigen::Vector4d s(-1.0, 0.5, -0.15, 1.3);
   cp.SetState(s);
   env->Step(Action(0));
-  const Eigen::Vector4d e = SpecStep(s, 0, false);
+  const Eigen::Vector4d e = CartPoleSpecStep(s, 0, false);
   for (int i = 0; i < 4; ++i) EXPECT_NEAR(cp.state()(i), e(i), 1e-14 * (1 + std::abs(e(i)))) << i;
   EXPECT_EQ(cp.state()(0), s(0) + 0.02 * cp.state()(1));  // the new velocity
   EXPECT_THROW(Make("CartPole-v1", {{"kinematics_integrator", std::string("rk4")}}),

@@ -19,7 +19,7 @@ using testing::AsMujoco;
 using testing::HumanoidRandomAction;
 
 // §13.10 body table, bodies 1–9 (HumanoidBodies adds the world and the arms, alike in both files).
-const std::vector<testing::HumanoidBodyRow> kBodies =
+const std::vector<testing::HumanoidBodyRow> kHumanoidStandupBodies =
     testing::HumanoidBodies({{"torso",
                               0,
                               {0, 0, 0.105},
@@ -85,7 +85,7 @@ const std::vector<testing::HumanoidBodyRow> kBodies =
                               {0, 0, 0.1}}});
 
 // §13.10 geom table, geoms 0–11: geometry as written, compiled size (HumanoidGeoms adds the arms).
-const std::vector<testing::HumanoidGeomRow> kGeoms = testing::HumanoidGeoms(
+const std::vector<testing::HumanoidGeomRow> kHumanoidStandupGeoms = testing::HumanoidGeoms(
     {{"floor", 0, mjGEOM_PLANE, {0, 0, 0}, {20, 20, 0.125}},
      {"torso1", 1, mjGEOM_CAPSULE, {0, -0.07, 0, 0, 0.07, 0}, {0.07, 0.07, 0}},
      {"head", 1, mjGEOM_SPHERE, {-0.15, 0, 0}, {0.09, 0, 0}},
@@ -102,7 +102,8 @@ const std::vector<testing::HumanoidGeomRow> kGeoms = testing::HumanoidGeoms(
 TEST(HumanoidStandup, CompiledModelMatchesTheSpec) {
   auto env = MakeUnlimited("HumanoidStandup-v4");
   const mjModel* m = AsMujoco(*env).model();
-  testing::ExpectHumanoidModel(m, 0.105, kBodies, kGeoms, -2.0944);  // left_hip_y down to −120°
+  testing::ExpectHumanoidModel(m, 0.105, kHumanoidStandupBodies, kHumanoidStandupGeoms,
+                               -2.0944);  // left_hip_y down to −120°
   // Lying on the floor at qpos0: 10 contacts.
   mjData* d = mj_makeData(m);
   mj_forward(m, d);

@@ -19,7 +19,7 @@ using testing::AsMujoco;
 using testing::HumanoidRandomAction;
 
 // §13.9 body table, bodies 1–9 (HumanoidBodies adds the world and the arms, alike in both files).
-const std::vector<testing::HumanoidBodyRow> kBodies =
+const std::vector<testing::HumanoidBodyRow> kHumanoidBodies =
     testing::HumanoidBodies({{"torso",
                               0,
                               {0, 0, 1.4},
@@ -85,7 +85,7 @@ const std::vector<testing::HumanoidBodyRow> kBodies =
                               {0, 0, 0.1}}});
 
 // §13.9 geom table, geoms 0–11: geometry as written, compiled size (HumanoidGeoms adds the arms).
-const std::vector<testing::HumanoidGeomRow> kGeoms = testing::HumanoidGeoms(
+const std::vector<testing::HumanoidGeomRow> kHumanoidGeoms = testing::HumanoidGeoms(
     {{"floor", 0, mjGEOM_PLANE, {0, 0, 0}, {20, 20, 0.125}},
      {"torso1", 1, mjGEOM_CAPSULE, {0, -0.07, 0, 0, 0.07, 0}, {0.07, 0.07, 0}},
      {"head", 1, mjGEOM_SPHERE, {0, 0, 0.19}, {0.09, 0, 0}},
@@ -122,7 +122,8 @@ struct FreshData {
 
 TEST(Humanoid, CompiledModelMatchesTheSpec) {
   auto env = MakeUnlimited("Humanoid-v4");
-  testing::ExpectHumanoidModel(AsMujoco(*env).model(), 1.4, kBodies, kGeoms, -1.91986);
+  testing::ExpectHumanoidModel(AsMujoco(*env).model(), 1.4, kHumanoidBodies, kHumanoidGeoms,
+                               -1.91986);
 }
 
 // Warm-started PGS (Gymnasium's setting) reproduces every printed digit; no cold_solver needed.

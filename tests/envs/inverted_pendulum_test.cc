@@ -16,7 +16,7 @@ namespace {
 
 using testing::AsMujoco;
 
-InvertedPendulum& AsPendulum(Env& env) {
+InvertedPendulum& InvertedPendulumAsPendulum(Env& env) {
   return dynamic_cast<InvertedPendulum&>(env.Unwrapped());
 }
 
@@ -122,7 +122,7 @@ TEST(InvertedPendulum, SpacesTimingAndRegistration) {
 
 TEST(InvertedPendulum, ObservationIsQposThenQvel) {
   auto env = MakeUnlimited("InvertedPendulum-v4");
-  InvertedPendulum& p = AsPendulum(*env);
+  InvertedPendulum& p = InvertedPendulumAsPendulum(*env);
   env->Reset(1);
   p.SetState(Eigen::Vector2d(0.3, -0.15), Eigen::Vector2d(-2.0, 25.0));  // qvel is not clipped
   EXPECT_EQ(p.Observation(), Eigen::Vector4d(0.3, -0.15, -2.0, 25.0));

@@ -16,6 +16,7 @@
 #include "envs/box2d/lunar_lander_heuristic.h"
 #include "envs/heuristic.h"
 #include "envs/registry.h"
+#include "tests/envs/box2d_testing.h"
 #include "tests/envs/env_testing.h"
 
 namespace mnemo::envs {
@@ -30,7 +31,7 @@ LunarLander& AsLander(Env& env) {
 }
 
 // A uniformly random action of the env's space (an index for Discrete(4)).
-Eigen::VectorXd RandomAction(const Space& space, Rng& rng) {
+Eigen::VectorXd LunarLanderRandomAction(const Space& space, Rng& rng) {
   if (space.is_discrete()) return Eigen::VectorXd::Constant(1, static_cast<double>(rng.Below(4)));
   Eigen::VectorXd a(space.dim());
   for (int i = 0; i < space.dim(); ++i) a(i) = rng.Uniform(space.low()(i), space.high()(i));
@@ -157,15 +158,7 @@ TEST(LunarLander, BodiesFixturesAndJointsMatchTheSpec) {
   EXPECT_EQ(seen, 2);
 }
 
-// A joint angle pressed against a limit: Box2D 2.4.1 stops motion into a limit at the velocity
-// level and its position solver pushes back only what lies more than b2_angularSlop (2°) beyond
-// it, so the angle rests between the limit and b2_angularSlop past it (1e-4 on the near side is
-// float rounding).
-void ExpectPressedOnLimit(double angle, double limit, bool upper, const std::string& what) {
-  const double beyond = upper ? angle - limit : limit - angle;
-  EXPECT_GE(beyond, -1e-4) << what << ": " << angle << " short of the limit " << limit;
-  EXPECT_LE(beyond, b2_angularSlop) << what << ": " << angle << " too far past " << limit;
-}
+using testing::ExpectPressedOnLimit;
 
 // §15.2.6: the limits [0.4, 0.9] (legs[0], i = −1) and [−0.9, −0.4] (legs[1], i = +1) count from
 // the reference angle i·0.05, so a leg's angle relative to the lander stays in [0.35, 0.85] and
@@ -276,7 +269,7 @@ TEST(LunarLander, ObservationIsTheScaledFloat32BodyState) {
   env->Reset(8);
   Rng rng(8);
   for (int t = 0; t < 200; ++t) {
-    const StepResult r = env->Step(RandomAction(env->action_space(), rng));
+    const StepResult r = env->Step(LunarLanderRandomAction(env->action_space(), rng));
     const b2Body* b = l.lander();
     const b2Vec2 p = b->GetPosition(), v = b->GetLinearVelocity();
     const std::array<double, 8> expected = {(p.x - 10.0) / 10.0,
@@ -332,7 +325,7 @@ TEST(LunarLander, RewardTermsAddUpAndFollowTheirFormulas) {
     double prev = Shaping(l.State());  // set by the reset's noop step
     int terminal_steps = 0, steps = 0;
     for (int t = 0; t < 3000; ++t) {
-      const Eigen::VectorXd a = RandomAction(env->action_space(), rng);
+      const Eigen::VectorXd a = LunarLanderRandomAction(env->action_space(), rng);
       const StepResult r = env->Step(a);
       ++steps;
       const double sum = r.info.at("reward_shaping") + r.info.at("reward_main_fuel") +
@@ -403,7 +396,7 @@ TEST(LunarLander, SameSeedSameTrajectoryAndResetRebuildsTheWorld) {
       Rng actions(7);
       std::vector<Eigen::VectorXd> first_episode;
       for (int t = 0; t < 400; ++t) {
-        const Eigen::VectorXd act = RandomAction(a->action_space(), actions);
+        const Eigen::VectorXd act = LunarLanderRandomAction(a->action_space(), actions);
         const StepResult ra = a->Step(act), rb = b->Step(act);
         ASSERT_EQ(ra.observation, rb.observation) << id << " step " << t;
         ASSERT_EQ(ra.reward, rb.reward);
@@ -418,8 +411,8 @@ TEST(LunarLander, SameSeedSameTrajectoryAndResetRebuildsTheWorld) {
       EXPECT_EQ(a->Reset(55), fresh->Reset(55));
       Rng again(9), again2(9);
       for (int t = 0; t < 100; ++t) {
-        const StepResult ra = a->Step(RandomAction(a->action_space(), again));
-        const StepResult rf = fresh->Step(RandomAction(fresh->action_space(), again2));
+        const StepResult ra = a->Step(LunarLanderRandomAction(a->action_space(), again));
+        const StepResult rf = fresh->Step(LunarLanderRandomAction(fresh->action_space(), again2));
         ASSERT_EQ(ra.observation, rf.observation) << t;
         if (ra.terminated) break;
       }
@@ -915,7 +908,7 @@ TEST(LunarLander, RandomPolicyMeanReturnIsInTheFamiliarRange) {
       env->Reset(ep);
       double ret = 0;
       for (;;) {
-        const StepResult r = env->Step(RandomAction(env->action_space(), rng));
+        const StepResult r = env->Step(LunarLanderRandomAction(env->action_space(), rng));
         ret += r.reward;
         if (r.terminated && r.reward < 0) ++crashes;
         if (r.terminated || r.truncated) break;

@@ -20,12 +20,15 @@ MountainCarContinuous& AsCar(Env& env) {
 // The spec's step, written out again (in float64; the stored state is then rounded to float32).
 // Gymnasium's `velocity += force * power - 0.0025 * cos(3 * position)` evaluates the right-hand
 // side first.
-struct Expected {
+struct MountainCarContinuousExpected {
   double x, v;  // before the float32 rounding
   bool terminated;
   double reward;
 };
-Expected SpecStep(double x, double v, double a, double goal_velocity = 0.0) {
+MountainCarContinuousExpected MountainCarContinuousSpecStep(double x,
+                                                            double v,
+                                                            double a,
+                                                            double goal_velocity = 0.0) {
   const double force = std::min(std::max(a, -1.0), 1.0);
   v = v + (force * 0.0015 - 0.0025 * std::cos(3 * x));
   v = std::min(std::max(v, -0.07), 0.07);
@@ -63,7 +66,7 @@ TEST(MountainCarContinuous, OneStepMatchesTheSpecEquationsAndStoresFloat32) {
     const double x = testing::Float32(c.x), v = testing::Float32(c.v);
     car.SetState(x, v);
     const StepResult r = env->Step(Eigen::VectorXd::Constant(1, c.a));
-    const Expected e = SpecStep(x, v, c.a);
+    const MountainCarContinuousExpected e = MountainCarContinuousSpecStep(x, v, c.a);
     EXPECT_EQ(car.position(), testing::Float32(e.x)) << c.x << " " << c.v << " " << c.a;
     EXPECT_EQ(car.velocity(), testing::Float32(e.v)) << c.x << " " << c.v << " " << c.a;
     EXPECT_EQ(r.observation, Eigen::Vector2d(car.position(), car.velocity()));
@@ -106,7 +109,7 @@ TEST(MountainCarContinuous, LeftWallStopsTheCar) {
   EXPECT_EQ(car.velocity(), 0.0);
   car.SetState(-1.2, 0.0);  // at the wall, pushed right by the slope: v > 0 is kept
   env->Step(Eigen::VectorXd::Constant(1, -1.0));
-  const Expected e = SpecStep(-1.2, 0.0, -1.0);
+  const MountainCarContinuousExpected e = MountainCarContinuousSpecStep(-1.2, 0.0, -1.0);
   EXPECT_GT(e.v, 0.0);
   EXPECT_EQ(car.velocity(), testing::Float32(e.v));
   EXPECT_GT(car.position(), -1.2);
@@ -143,25 +146,26 @@ TEST(MountainCarContinuous, GoalPositionIsInclusive) {
   for (int j = 0; j < 50 && !found; ++j) {
     v = 0.002 + 1e-7 * j;
     x = 0.45 - v;
-    for (int k = 0; k < 20; ++k) x = 0.45 - SpecStep(x, v, 0.0).v;
+    for (int k = 0; k < 20; ++k) x = 0.45 - MountainCarContinuousSpecStep(x, v, 0.0).v;
     for (int k = 0; k < 8 && !found; ++k) {
-      found = SpecStep(x, v, 0.0).x == 0.45;
-      if (!found) x = std::nextafter(x, SpecStep(x, v, 0.0).x < 0.45 ? 1.0 : 0.0);
+      found = MountainCarContinuousSpecStep(x, v, 0.0).x == 0.45;
+      if (!found)
+        x = std::nextafter(x, MountainCarContinuousSpecStep(x, v, 0.0).x < 0.45 ? 1.0 : 0.0);
     }
   }
-  ASSERT_EQ(SpecStep(x, v, 0.0).x, 0.45);
-  ASSERT_GT(SpecStep(x, v, 0.0).v, 0.0);
+  ASSERT_EQ(MountainCarContinuousSpecStep(x, v, 0.0).x, 0.45);
+  ASSERT_GT(MountainCarContinuousSpecStep(x, v, 0.0).v, 0.0);
   car.SetState(x, v);
   EXPECT_TRUE(env->Step(Eigen::VectorXd::Zero(1)).terminated);  // x' = 0.45: at the goal
   const double below = std::nextafter(x, 0.0);
-  ASSERT_LT(SpecStep(below, v, 0.0).x, 0.45);
+  ASSERT_LT(MountainCarContinuousSpecStep(below, v, 0.0).x, 0.45);
   car.SetState(below, v);
   EXPECT_FALSE(env->Step(Eigen::VectorXd::Zero(1)).terminated);
 }
 
 TEST(MountainCarContinuous, GoalVelocityOptionIsInclusive) {
   const double x = 0.5, v = 0.01;
-  const Expected e = SpecStep(x, v, 0.0);
+  const MountainCarContinuousExpected e = MountainCarContinuousSpecStep(x, v, 0.0);
   ASSERT_GT(e.x, 0.45);
   for (const bool at : {true, false}) {
     const double goal_velocity = at ? e.v : std::nextafter(e.v, 1.0);

@@ -16,15 +16,15 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-Pendulum& AsPendulum(Env& env) {
+Pendulum& PendulumAsPendulum(Env& env) {
   return dynamic_cast<Pendulum&>(env.Unwrapped());
 }
 
 // The spec's equations, written out again: the wrap by floor rather than by fmod.
-struct Expected {
+struct PendulumExpected {
   double reward, theta, theta_dot;
 };
-Expected SpecStep(double th, double thdot, double a, double g = 10.0) {
+PendulumExpected PendulumSpecStep(double th, double thdot, double a, double g = 10.0) {
   const double u = a < -2 ? -2 : (a > 2 ? 2 : a);
   const double wrapped = th + kPi - 2 * kPi * std::floor((th + kPi) / (2 * kPi)) - kPi;
   const double cost = wrapped * wrapped + 0.1 * thdot * thdot + 0.001 * u * u;
@@ -50,7 +50,7 @@ TEST(Pendulum, RegistrySpacesAndTiming) {
 
 TEST(Pendulum, OneStepMatchesTheSpecEquations) {
   auto env = MakeUnlimited("Pendulum-v1");
-  Pendulum& p = AsPendulum(*env);
+  Pendulum& p = PendulumAsPendulum(*env);
   env->Reset(0);
   struct Case {
     double th, thdot, a;
@@ -62,7 +62,7 @@ TEST(Pendulum, OneStepMatchesTheSpecEquations) {
                        Case{kPi, 0.0, 0.0}, Case{-kPi, 0.5, -1.0}, Case{0.0, 0.0, 0.0}}) {
     p.SetState(c.th, c.thdot);
     const StepResult r = env->Step(Eigen::VectorXd::Constant(1, c.a));
-    const Expected e = SpecStep(c.th, c.thdot, c.a);
+    const PendulumExpected e = PendulumSpecStep(c.th, c.thdot, c.a);
     EXPECT_NEAR(r.reward, e.reward, 1e-12) << c.th << " " << c.thdot << " " << c.a;
     EXPECT_NEAR(p.theta(), e.theta, 1e-14) << c.th;
     EXPECT_NEAR(p.theta_dot(), e.theta_dot, 1e-14) << c.th;
@@ -73,7 +73,7 @@ TEST(Pendulum, OneStepMatchesTheSpecEquations) {
 
 TEST(Pendulum, CostUsesThePreUpdateStateAndTheClippedTorque) {
   auto env = MakeUnlimited("Pendulum-v1");
-  Pendulum& p = AsPendulum(*env);
+  Pendulum& p = PendulumAsPendulum(*env);
   env->Reset(0);
   p.SetState(0.5, 2.0);
   const StepResult r = env->Step(Eigen::VectorXd::Constant(1, 10.0));
@@ -113,7 +113,7 @@ TEST(Pendulum, WrapIsPythonModShiftedByPi) {
 
 TEST(Pendulum, RewardRangeIsMinusSixteenPointTwoSevenToZero) {
   auto env = MakeUnlimited("Pendulum-v1");
-  Pendulum& p = AsPendulum(*env);
+  Pendulum& p = PendulumAsPendulum(*env);
   env->Reset(0);
   p.SetState(kPi, 8.0);  // worst case: upside down, full speed, full torque
   const double worst = env->Step(Eigen::VectorXd::Constant(1, 2.0)).reward;
@@ -132,7 +132,7 @@ TEST(Pendulum, RewardRangeIsMinusSixteenPointTwoSevenToZero) {
 
 TEST(Pendulum, ObservationIsCosSinSpeedInFloat32AndThetaIsNotWrapped) {
   auto env = MakeUnlimited("Pendulum-v1");
-  Pendulum& p = AsPendulum(*env);
+  Pendulum& p = PendulumAsPendulum(*env);
   Eigen::VectorXd obs = env->Reset(3);
   ASSERT_FALSE(testing::IsFloat32Valued(Eigen::Vector2d(1.0, 0.1)));  // the check can fail
   EXPECT_TRUE(testing::IsFloat32Valued(obs));
@@ -153,15 +153,15 @@ TEST(Pendulum, ObservationIsCosSinSpeedInFloat32AndThetaIsNotWrapped) {
 
 TEST(Pendulum, GravityOptionAndItsAbsenceInTheDynamics) {
   auto env = MakeUnlimited("Pendulum-v1", {{"g", 9.81}});
-  Pendulum& p = AsPendulum(*env);
+  Pendulum& p = PendulumAsPendulum(*env);
   EXPECT_EQ(p.options().g, 9.81);
   env->Reset(0);
   p.SetState(1.0, 0.5);
   env->Step(Eigen::VectorXd::Constant(1, 0.7));
-  const Expected e = SpecStep(1.0, 0.5, 0.7, 9.81);
+  const PendulumExpected e = PendulumSpecStep(1.0, 0.5, 0.7, 9.81);
   EXPECT_NEAR(p.theta_dot(), e.theta_dot, 1e-14);
   auto zero_g = MakeUnlimited("Pendulum-v1", {{"g", 0.0}});
-  Pendulum& q = AsPendulum(*zero_g);
+  Pendulum& q = PendulumAsPendulum(*zero_g);
   zero_g->Reset(0);
   q.SetState(1.0, 0.5);
   zero_g->Step(Eigen::VectorXd::Constant(1, 0.7));
@@ -178,7 +178,7 @@ TEST(Pendulum, NeverTerminatesAndTheTimeLimitTruncatesAt200) {
 
 TEST(Pendulum, ResetIsUniformOverTheSpecBoundsAndTheResetOptionsOverrideThem) {
   auto env = MakeUnlimited("Pendulum-v1");
-  Pendulum& p = AsPendulum(*env);
+  Pendulum& p = PendulumAsPendulum(*env);
   testing::UniformSample theta{-kPi, kPi}, speed{-1, 1};
   env->Reset(17);
   for (int k = 0; k < 4000; ++k) {
@@ -214,7 +214,7 @@ TEST(Pendulum, SameSeedSameTrajectory) {
 
 TEST(Pendulum, BadActionsAreRejectedAndLeaveTheStateUntouched) {
   auto env = Make("Pendulum-v1");
-  Pendulum& p = AsPendulum(*env);
+  Pendulum& p = PendulumAsPendulum(*env);
   testing::ExpectBadBoxActionsRejected(
       *env, [&] { return Eigen::VectorXd(Eigen::Vector2d(p.theta(), p.theta_dot())); });
   // Out of the Box but finite: accepted and clipped (Gymnasium clips, it does not reject).

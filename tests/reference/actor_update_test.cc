@@ -26,7 +26,9 @@ using ::mnemo::testing::DoubleInRange;
 using ::mnemo::testing::ExpectThrowsNaming;
 
 // Fixed RapidCheck seed unless RC_PARAMS is set in the environment.
-const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=1033", /*overwrite=*/0) == 0; }();
+const bool kActorUpdateRcSeeded = [] {
+  return setenv("RC_PARAMS", "seed=1033", /*overwrite=*/0) == 0;
+}();
 
 Eigen::MatrixXd DrawMatrix(int rows, int cols, double lo, double hi) {
   Eigen::MatrixXd m(rows, cols);
@@ -87,9 +89,10 @@ struct QuadraticCritic {
 };
 
 // Central finite-difference gradient of f at theta.
-Eigen::VectorXd FiniteDifferenceGradient(const std::function<double(const Eigen::VectorXd&)>& f,
-                                         const Eigen::VectorXd& theta,
-                                         double step = 1e-5) {
+Eigen::VectorXd ActorUpdateFiniteDifferenceGradient(
+    const std::function<double(const Eigen::VectorXd&)>& f,
+    const Eigen::VectorXd& theta,
+    double step = 1e-5) {
   Eigen::VectorXd g(theta.size());
   for (Eigen::Index p = 0; p < theta.size(); ++p) {
     Eigen::VectorXd plus = theta;
@@ -156,7 +159,7 @@ TEST_F(ActorUpdateProblem, JacobianConventionIsThetaByAction) {
     ASSERT_EQ(jac.rows(), policy_.d_theta());
     ASSERT_EQ(jac.cols(), policy_.d_a);
     for (int j = 0; j < policy_.d_a; ++j) {
-      const Eigen::VectorXd fd = FiniteDifferenceGradient(
+      const Eigen::VectorXd fd = ActorUpdateFiniteDifferenceGradient(
           [&](const Eigen::VectorXd& th) { return policy_.Act(th, s)[j]; }, theta_);
       EXPECT_LE((jac.col(j) - fd).norm(), 1e-9);
     }
@@ -169,7 +172,7 @@ TEST_F(ActorUpdateProblem, ChainRuleMatchesFiniteDifference) {
   std::vector<ActorSample> batch = batch_;
   for (std::size_t i = 0; i < batch.size(); ++i) batch[i].fused = grads_[i];
   const Eigen::VectorXd direction = ActorDirection(ActorUpdateForm::kChainRule, batch);
-  const Eigen::VectorXd fd = FiniteDifferenceGradient(
+  const Eigen::VectorXd fd = ActorUpdateFiniteDifferenceGradient(
       [&](const Eigen::VectorXd& th) {
         double sum = 0.0;
         for (const auto& s : states_) sum += critic_.Value(s, policy_.Act(th, s));
@@ -184,7 +187,7 @@ TEST_F(ActorUpdateProblem, ChainRuleMatchesFiniteDifference) {
 TEST_F(ActorUpdateProblem, ChainRuleIsGradientOfLinearisedObjective) {
   // g̃ = ∇_θ mean_s ⟨π_θ(s), ∇^all(s)⟩ with ∇^all held fixed (eq. 46).
   const Eigen::VectorXd direction = ActorDirection(ActorUpdateForm::kChainRule, batch_);
-  const Eigen::VectorXd fd = FiniteDifferenceGradient(
+  const Eigen::VectorXd fd = ActorUpdateFiniteDifferenceGradient(
       [&](const Eigen::VectorXd& th) {
         double sum = 0.0;
         for (std::size_t i = 0; i < states_.size(); ++i)
@@ -198,7 +201,7 @@ TEST_F(ActorUpdateProblem, ChainRuleIsGradientOfLinearisedObjective) {
 TEST_F(ActorUpdateProblem, TargetRegressionEqualsGradientOfHalfSquaredDistance) {
   // g̃ = −∇_θ mean_s ½‖π_θ(s) − a_pert(s)‖² with a_pert held fixed.
   const Eigen::VectorXd direction = ActorDirection(ActorUpdateForm::kTargetRegression, batch_);
-  const Eigen::VectorXd fd = FiniteDifferenceGradient(
+  const Eigen::VectorXd fd = ActorUpdateFiniteDifferenceGradient(
       [&](const Eigen::VectorXd& th) {
         double sum = 0.0;
         for (std::size_t i = 0; i < states_.size(); ++i)
@@ -240,7 +243,7 @@ TEST_F(ActorUpdateProblem, PerturbedCriticMatchesFiniteDifferenceAtPerturbedActi
   const Eigen::VectorXd direction =
       ActorDirection(ActorUpdateForm::kPerturbedCritic, batch_, critic);
   EXPECT_EQ(seen, (std::vector<std::size_t>{0, 1, 2, 3, 4}));
-  const Eigen::VectorXd fd = FiniteDifferenceGradient(
+  const Eigen::VectorXd fd = ActorUpdateFiniteDifferenceGradient(
       [&](const Eigen::VectorXd& th) {
         double sum = 0.0;
         for (std::size_t i = 0; i < states_.size(); ++i) {

@@ -25,7 +25,9 @@ using ::mnemo::testing::Vec;
 
 // Fixed RapidCheck seed unless RC_PARAMS is set in the environment (read lazily at the first
 // property, after static initialisation).
-const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=1033", /*overwrite=*/0) == 0; }();
+const bool kAdaptiveGateRcSeeded = [] {
+  return setenv("RC_PARAMS", "seed=1033", /*overwrite=*/0) == 0;
+}();
 
 constexpr double kEps = 1e-8;
 

@@ -29,17 +29,19 @@ namespace {
 
 using ::mnemo::testing::DoubleInRange;
 
-const bool kRapidCheckSeed = [] { return setenv("RC_PARAMS", "seed=2130", 0) == 0; }();
+const bool kCategoricalFusionRapidCheckSeed = [] {
+  return setenv("RC_PARAMS", "seed=2130", 0) == 0;
+}();
 
-Eigen::VectorXd RandomSimplex(Eigen::Index n, Rng& rng, double floor = 0.05) {
+Eigen::VectorXd CategoricalFusionRandomSimplex(Eigen::Index n, Rng& rng, double floor = 0.05) {
   Eigen::VectorXd p(n);
   for (Eigen::Index i = 0; i < n; ++i) p(i) = floor + rng.Uniform01();
   return p / p.sum();
 }
 
-SinkhornOptions Options(double epsilon,
-                        SinkhornDomain domain = SinkhornDomain::kLog,
-                        double tol = 1e-13) {
+SinkhornOptions CategoricalFusionTestOptions(double epsilon,
+                                             SinkhornDomain domain = SinkhornDomain::kLog,
+                                             double tol = 1e-13) {
   SinkhornOptions o;
   o.epsilon = epsilon;
   o.domain = domain;
@@ -76,10 +78,12 @@ TEST(CategoricalFusion, CategoricalFusedIsAProbabilityVector) {
   Rng rng(101);
   for (int trial = 0; trial < 30; ++trial) {
     const Eigen::Index n = 1 + trial % 8;
-    const Eigen::VectorXd p = RandomSimplex(n, rng), hist = RandomSimplex(n, rng);
+    const Eigen::VectorXd p = CategoricalFusionRandomSimplex(n, rng),
+                          hist = CategoricalFusionRandomSimplex(n, rng);
     for (double eps : {2.0, 0.1, 0.01}) {
       for (SinkhornDomain domain : {SinkhornDomain::kLog, SinkhornDomain::kPlain}) {
-        const CategoricalFusionResult r = CategoricalFuse(p, hist, Options(eps, domain));
+        const CategoricalFusionResult r =
+            CategoricalFuse(p, hist, CategoricalFusionTestOptions(eps, domain));
         ASSERT_TRUE(r.sinkhorn.converged) << r.sinkhorn.message;
         ASSERT_EQ(r.fused.size(), n);
         EXPECT_GE(r.fused.minCoeff(), 0.0);
@@ -95,9 +99,10 @@ TEST(CategoricalFusion, CategoricalFusionFollowsLine30) {
   Rng rng(102);
   for (int trial = 0; trial < 10; ++trial) {
     const Eigen::Index n = 2 + trial % 5;
-    const Eigen::VectorXd p = RandomSimplex(n, rng), hist = RandomSimplex(n, rng);
+    const Eigen::VectorXd p = CategoricalFusionRandomSimplex(n, rng),
+                          hist = CategoricalFusionRandomSimplex(n, rng);
     const double eps = 0.2;
-    const CategoricalFusionResult r = CategoricalFuse(p, hist, Options(eps));
+    const CategoricalFusionResult r = CategoricalFuse(p, hist, CategoricalFusionTestOptions(eps));
     ASSERT_TRUE(r.sinkhorn.converged) << r.sinkhorn.message;
     Eigen::MatrixXd k(n, n);
     for (Eigen::Index i = 0; i < n; ++i)
@@ -122,8 +127,9 @@ TEST(CategoricalFusion, CategoricalFusionFollowsLine30) {
 TEST(CategoricalFusion, NormaliserIsSquaredNormOfCurrent) {
   // 1ᵀ P*ᵀ p = Σ_i (P*1)_i p_i = Σ_i p_i² since P*1 = p.
   Rng rng(103);
-  const Eigen::VectorXd p = RandomSimplex(6, rng), hist = RandomSimplex(6, rng);
-  const CategoricalFusionResult r = CategoricalFuse(p, hist, Options(0.3));
+  const Eigen::VectorXd p = CategoricalFusionRandomSimplex(6, rng),
+                        hist = CategoricalFusionRandomSimplex(6, rng);
+  const CategoricalFusionResult r = CategoricalFuse(p, hist, CategoricalFusionTestOptions(0.3));
   ASSERT_TRUE(r.sinkhorn.converged);
   EXPECT_NEAR((r.sinkhorn.plan.transpose() * p).sum(), p.squaredNorm(), 1e-13);
 }
@@ -132,7 +138,7 @@ TEST(CategoricalFusion, FusedEqualsCurrentWhenHistEqualsCurrentOnlyIfCurrentIsUn
   // Finding: p_hist = p does NOT give p̃ = p in general.
   const Eigen::VectorXd p = Eigen::Vector3d(0.7, 0.2, 0.1);
   for (double eps : {1.0, 0.1, 0.01}) {
-    const CategoricalFusionResult r = CategoricalFuse(p, p, Options(eps));
+    const CategoricalFusionResult r = CategoricalFuse(p, p, CategoricalFusionTestOptions(eps));
     ASSERT_TRUE(r.sinkhorn.converged) << r.sinkhorn.message;
     EXPECT_GT((r.fused - p).lpNorm<1>(), 0.05) << "eps " << eps;
     EXPECT_GT(r.fused(0), p(0)) << "self-fusion sharpens toward the mode, eps " << eps;
@@ -141,7 +147,7 @@ TEST(CategoricalFusion, FusedEqualsCurrentWhenHistEqualsCurrentOnlyIfCurrentIsUn
   for (const Eigen::VectorXd& u : {Eigen::VectorXd(Eigen::Vector4d(0.25, 0.25, 0.25, 0.25)),
                                    Eigen::VectorXd(Eigen::Vector4d(0.5, 0.0, 0.5, 0.0))}) {
     for (double eps : {1.0, 0.1, 0.01}) {
-      const CategoricalFusionResult r = CategoricalFuse(u, u, Options(eps));
+      const CategoricalFusionResult r = CategoricalFuse(u, u, CategoricalFusionTestOptions(eps));
       ASSERT_TRUE(r.sinkhorn.converged) << r.sinkhorn.message;
       EXPECT_LE((r.fused - u).lpNorm<Eigen::Infinity>(), 1e-12) << "eps " << eps;
     }
@@ -153,8 +159,8 @@ TEST(CategoricalFusion, SelfFusionSquaresCurrentAsEpsilonShrinks) {
   // is exp(−log 2 / 0.01) ≈ 8e-31.
   Rng rng(104);
   for (int trial = 0; trial < 5; ++trial) {
-    const Eigen::VectorXd p = RandomSimplex(5, rng);
-    const CategoricalFusionResult r = CategoricalFuse(p, p, Options(0.01));
+    const Eigen::VectorXd p = CategoricalFusionRandomSimplex(5, rng);
+    const CategoricalFusionResult r = CategoricalFuse(p, p, CategoricalFusionTestOptions(0.01));
     ASSERT_TRUE(r.sinkhorn.converged) << r.sinkhorn.message;
     const Eigen::VectorXd squared = p.cwiseProduct(p) / p.squaredNorm();
     EXPECT_LE((r.fused - squared).lpNorm<Eigen::Infinity>(), 1e-12);
@@ -167,9 +173,9 @@ TEST(CategoricalFusion, UniformCurrentGivesHistExactly) {
   for (int trial = 0; trial < 5; ++trial) {
     const Eigen::Index n = 2 + trial;
     const Eigen::VectorXd p = Eigen::VectorXd::Constant(n, 1.0 / static_cast<double>(n));
-    const Eigen::VectorXd hist = RandomSimplex(n, rng);
+    const Eigen::VectorXd hist = CategoricalFusionRandomSimplex(n, rng);
     for (double eps : {1.0, 0.05}) {
-      const CategoricalFusionResult r = CategoricalFuse(p, hist, Options(eps));
+      const CategoricalFusionResult r = CategoricalFuse(p, hist, CategoricalFusionTestOptions(eps));
       ASSERT_TRUE(r.sinkhorn.converged) << r.sinkhorn.message;
       EXPECT_LE((r.fused - hist).lpNorm<Eigen::Infinity>(), 1e-14);
     }
@@ -179,8 +185,9 @@ TEST(CategoricalFusion, UniformCurrentGivesHistExactly) {
 TEST(CategoricalFusion, LargeEpsilonGivesHist) {
   // ε → ∞: K → 11ᵀ, P* → p p_histᵀ, p̃ → p_hist (error O(log 2 / ε)).
   Rng rng(106);
-  const Eigen::VectorXd p = RandomSimplex(5, rng), hist = RandomSimplex(5, rng);
-  const CategoricalFusionResult r = CategoricalFuse(p, hist, Options(1e6));
+  const Eigen::VectorXd p = CategoricalFusionRandomSimplex(5, rng),
+                        hist = CategoricalFusionRandomSimplex(5, rng);
+  const CategoricalFusionResult r = CategoricalFuse(p, hist, CategoricalFusionTestOptions(1e6));
   ASSERT_TRUE(r.sinkhorn.converged) << r.sinkhorn.message;
   EXPECT_LE((r.fused - hist).lpNorm<Eigen::Infinity>(), 1e-5);
   EXPECT_GT((r.fused - hist).lpNorm<Eigen::Infinity>(), 0.0);
@@ -191,7 +198,8 @@ TEST(CategoricalFusion, ZeroEntriesStayZeroWhereHistIsZero) {
   const Eigen::VectorXd p = Eigen::Vector4d(0.4, 0.3, 0.2, 0.1);
   const Eigen::VectorXd hist = Eigen::Vector4d(0.5, 0.0, 0.5, 0.0);
   for (SinkhornDomain domain : {SinkhornDomain::kLog, SinkhornDomain::kPlain}) {
-    const CategoricalFusionResult r = CategoricalFuse(p, hist, Options(0.1, domain));
+    const CategoricalFusionResult r =
+        CategoricalFuse(p, hist, CategoricalFusionTestOptions(0.1, domain));
     ASSERT_TRUE(r.sinkhorn.converged) << r.sinkhorn.message;
     EXPECT_EQ(r.fused(1), 0.0);
     EXPECT_EQ(r.fused(3), 0.0);
@@ -217,7 +225,9 @@ TEST(CategoricalFusion, BadInputThrowsNamingField) {
                "p_hist:");
   EXPECT_PRED2(starts_with, message([&] { CategoricalFuse(p, Eigen::Vector3d(0.2, 0.3, 0.5)); }),
                "p_hist:");
-  EXPECT_PRED2(starts_with, message([&] { CategoricalFuse(p, p, Options(-1.0)); }), "epsilon:");
+  EXPECT_PRED2(starts_with,
+               message([&] { CategoricalFuse(p, p, CategoricalFusionTestOptions(-1.0)); }),
+               "epsilon:");
   EXPECT_PRED2(starts_with, message([&] { JensenShannonPointMassCost(0); }), "n:");
 }
 
@@ -228,7 +238,7 @@ TEST(CategoricalFusion, BadInputThrowsNamingField) {
 TEST(CategoricalFusion, OutcomeReportsAPlanWithoutMass) {
   const Eigen::VectorXd p = Eigen::Vector2d(1.0, 0.0), p_hist = Eigen::Vector2d(0.5, 0.5);
   const CategoricalFusionResult failed =
-      CategoricalFuse(p, p_hist, Options(1e-4, SinkhornDomain::kPlain));
+      CategoricalFuse(p, p_hist, CategoricalFusionTestOptions(1e-4, SinkhornDomain::kPlain));
   EXPECT_FALSE(failed.valid);
   EXPECT_FALSE(failed.converged);
   EXPECT_FALSE(failed.ok());
@@ -239,7 +249,7 @@ TEST(CategoricalFusion, OutcomeReportsAPlanWithoutMass) {
   // (tol 1e-9: at ε = 1e-4 rounding floors the marginal error near 4 ulp(log 2)/ε ≈ 1e-12,
   // sinkhorn.h.)
   const CategoricalFusionResult log =
-      CategoricalFuse(p, p_hist, Options(1e-4, SinkhornDomain::kLog, 1e-9));
+      CategoricalFuse(p, p_hist, CategoricalFusionTestOptions(1e-4, SinkhornDomain::kLog, 1e-9));
   EXPECT_TRUE(log.ok()) << log.message;
   EXPECT_TRUE(log.message.empty());
   EXPECT_NEAR(log.fused(0), 0.5, 1e-12);
@@ -248,8 +258,9 @@ TEST(CategoricalFusion, OutcomeReportsAPlanWithoutMass) {
 
 TEST(CategoricalFusion, OutcomeReportsAnUnconvergedPlan) {
   Rng rng(31);
-  const Eigen::VectorXd p = RandomSimplex(5, rng), p_hist = RandomSimplex(5, rng);
-  SinkhornOptions one_sweep = Options(0.05);
+  const Eigen::VectorXd p = CategoricalFusionRandomSimplex(5, rng),
+                        p_hist = CategoricalFusionRandomSimplex(5, rng);
+  SinkhornOptions one_sweep = CategoricalFusionTestOptions(0.05);
   one_sweep.max_iter = 1;
   const CategoricalFusionResult r = CategoricalFuse(p, p_hist, one_sweep);
   EXPECT_TRUE(r.valid);
@@ -262,17 +273,13 @@ TEST(CategoricalFusion, OutcomeReportsAnUnconvergedPlan) {
 
 // ---- RapidCheck laws -------------------------------------------------------------------------
 
-Eigen::VectorXd DrawSimplex(int n) {
-  const auto w = *rc::gen::container<std::vector<double>>(n, DoubleInRange(0.01, 1.0));
-  Eigen::VectorXd p = Eigen::Map<const Eigen::VectorXd>(w.data(), n);
-  return p / p.sum();
-}
+using ::mnemo::testing::DrawSimplex;
 
 RC_GTEST_PROP(CategoricalFusionLaws, FusedIsAProbabilityVector, ()) {
   const int n = *rc::gen::inRange(1, 10);
   const Eigen::VectorXd p = DrawSimplex(n), hist = DrawSimplex(n);
   const double eps = *DoubleInRange(0.02, 5.0);
-  const CategoricalFusionResult r = CategoricalFuse(p, hist, Options(eps));
+  const CategoricalFusionResult r = CategoricalFuse(p, hist, CategoricalFusionTestOptions(eps));
   RC_ASSERT(r.sinkhorn.converged);
   RC_ASSERT(r.fused.minCoeff() >= 0.0);
   RC_ASSERT(std::abs(r.fused.sum() - 1.0) <= 1e-14);
@@ -290,8 +297,8 @@ RC_GTEST_PROP(CategoricalFusionLaws, FusionIsPermutationEquivariant, ()) {
     pp(i) = p((i + shift) % n);
     hp(i) = hist((i + shift) % n);
   }
-  const CategoricalFusionResult r = CategoricalFuse(p, hist, Options(eps));
-  const CategoricalFusionResult rp = CategoricalFuse(pp, hp, Options(eps));
+  const CategoricalFusionResult r = CategoricalFuse(p, hist, CategoricalFusionTestOptions(eps));
+  const CategoricalFusionResult rp = CategoricalFuse(pp, hp, CategoricalFusionTestOptions(eps));
   RC_ASSERT(r.sinkhorn.converged);
   RC_ASSERT(rp.sinkhorn.converged);
   for (int i = 0; i < n; ++i) RC_ASSERT(std::abs(rp.fused(i) - r.fused((i + shift) % n)) <= 1e-12);

@@ -23,9 +23,11 @@
 namespace mnemo {
 namespace {
 
-const bool kRapidCheckSeed = [] { return setenv("RC_PARAMS", "seed=4404", 0) == 0; }();
+const bool kGaussianBarycenterRapidCheckSeed = [] {
+  return setenv("RC_PARAMS", "seed=4404", 0) == 0;
+}();
 
-DiagGaussian RandomGaussian(Eigen::Index d, Rng& rng) {
+DiagGaussian GaussianBarycenterRandomGaussian(Eigen::Index d, Rng& rng) {
   DiagGaussian g{Eigen::VectorXd(d), Eigen::VectorXd(d)};
   for (Eigen::Index j = 0; j < d; ++j) {
     g.mean(j) = 2.0 * rng.Normal();
@@ -36,7 +38,7 @@ DiagGaussian RandomGaussian(Eigen::Index d, Rng& rng) {
 
 std::vector<DiagGaussian> RandomComponents(int n, Eigen::Index d, Rng& rng) {
   std::vector<DiagGaussian> c;
-  for (int i = 0; i < n; ++i) c.push_back(RandomGaussian(d, rng));
+  for (int i = 0; i < n; ++i) c.push_back(GaussianBarycenterRandomGaussian(d, rng));
   return c;
 }
 
@@ -95,7 +97,8 @@ TEST(GaussianBarycenter, BarycentreMinimisesWeightedW2) {
     }
     // Any component, and random Gaussians, are no better.
     for (const DiagGaussian& ci : c) EXPECT_LE(fb, WeightedW2(ci, c, w) + 1e-14 * fb);
-    for (int p = 0; p < 20; ++p) EXPECT_LT(fb, WeightedW2(RandomGaussian(3, rng), c, w));
+    for (int p = 0; p < 20; ++p)
+      EXPECT_LT(fb, WeightedW2(GaussianBarycenterRandomGaussian(3, rng), c, w));
   }
 }
 
@@ -211,7 +214,7 @@ TEST(GaussianMixture, MixtureIsAtLeastAsWideAsTheBarycentre) {
     EXPECT_TRUE(mix.Mean().isApprox(b.mean, 1e-14));
     EXPECT_TRUE((mix.Variance().array() > b.std.array().square()).all());
   }
-  const DiagGaussian g = RandomGaussian(2, rng);
+  const DiagGaussian g = GaussianBarycenterRandomGaussian(2, rng);
   const std::vector<DiagGaussian> same(3, g);
   const Eigen::VectorXd w = RandomWeights(3, rng);
   const DiagGaussian b = GaussianBarycenter(same, w);
@@ -272,7 +275,7 @@ TEST(GaussianMixture, BadInputThrowsNamingField) {
   EXPECT_TRUE(starts(message([&] { GaussianBarycenter(c, Eigen::VectorXd::Ones(1)); }), "weights"));
   EXPECT_TRUE(starts(message([&] { GaussianBarycenter({}, Eigen::VectorXd()); }), "components"));
   std::vector<DiagGaussian> ragged = c;
-  ragged[1] = RandomGaussian(3, rng);
+  ragged[1] = GaussianBarycenterRandomGaussian(3, rng);
   EXPECT_TRUE(starts(message([&] { GaussianBarycenter(ragged, half); }), "components[1].mean"));
   std::vector<DiagGaussian> bad = c;
   bad[0].std(1) = 0.0;

@@ -21,9 +21,9 @@
 namespace mnemo {
 namespace {
 
-const bool kRapidCheckSeed = [] { return setenv("RC_PARAMS", "seed=3303", 0) == 0; }();
+const bool kGaussianKlRapidCheckSeed = [] { return setenv("RC_PARAMS", "seed=3303", 0) == 0; }();
 
-DiagGaussian RandomGaussian(Eigen::Index d, Rng& rng) {
+DiagGaussian GaussianKlRandomGaussian(Eigen::Index d, Rng& rng) {
   DiagGaussian g{Eigen::VectorXd(d), Eigen::VectorXd(d)};
   for (Eigen::Index j = 0; j < d; ++j) {
     g.mean(j) = rng.Normal();
@@ -46,7 +46,7 @@ TEST(GaussianKL, KLIsNonNegativeAndZeroIffEqual) {
   Rng rng(21);
   for (int trial = 0; trial < 2000; ++trial) {
     const Eigen::Index d = 1 + trial % 4;
-    const DiagGaussian a = RandomGaussian(d, rng), b = RandomGaussian(d, rng);
+    const DiagGaussian a = GaussianKlRandomGaussian(d, rng), b = GaussianKlRandomGaussian(d, rng);
     EXPECT_GT(GaussianKL(a, b), 0.0);
     EXPECT_EQ(GaussianKL(a, a), 0.0);
     // Tiny differences in one parameter still give a strictly positive divergence.
@@ -68,7 +68,7 @@ TEST(GaussianKL, KLMatchesMonteCarlo) {
   Rng rng(22);
   const Eigen::Index n = 200000;
   for (int trial = 0; trial < 5; ++trial) {
-    const DiagGaussian a = RandomGaussian(3, rng), b = RandomGaussian(3, rng);
+    const DiagGaussian a = GaussianKlRandomGaussian(3, rng), b = GaussianKlRandomGaussian(3, rng);
     const Eigen::MatrixXd x = SampleDiagGaussian(a.mean, a.std, n, rng);
     double sum = 0.0, sum_sq = 0.0;
     for (Eigen::Index p = 0; p < n; ++p) {
@@ -98,11 +98,11 @@ TEST(GaussianKL, TransportEntropyInequalityHoldsWithTalagrandConstant) {
   // only when the reference stds are bounded.
   Rng rng(23);
   for (int trial = 0; trial < 2000; ++trial) {
-    const DiagGaussian a = RandomGaussian(3, rng), b = RandomGaussian(3, rng);
+    const DiagGaussian a = GaussianKlRandomGaussian(3, rng), b = GaussianKlRandomGaussian(3, rng);
     const double c_te = 2.0 * b.std.array().square().maxCoeff();
     EXPECT_LE(GaussianW2Squared(a, b), c_te * GaussianKL(a, b) * (1.0 + 1e-12));
   }
-  DiagGaussian a = RandomGaussian(2, rng), b = a;
+  DiagGaussian a = GaussianKlRandomGaussian(2, rng), b = a;
   b.mean(1) += 0.3;
   b.std(0) = 0.5 * b.std(1);  // the largest σ_b is in the shifted coordinate
   a.std(0) = b.std(0);

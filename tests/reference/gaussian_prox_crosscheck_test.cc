@@ -204,7 +204,7 @@ Coord RandomCoord(Rng& rng, double mean_spread) {
           mean_spread * rng.Normal(), std::pow(10.0, 3.0 * rng.Uniform01() - 2.0)};
 }
 
-double RandomRho(Rng& rng) {
+double GaussianProxCrosscheckRandomRho(Rng& rng) {
   return std::pow(10.0, 4.0 * rng.Uniform01() - 2.0);
 }
 
@@ -239,7 +239,9 @@ TEST(GaussianProxCrosscheck, HandGradientMatchesAutodiff) {
   Rng rng(51);
   for (ProxKL dir : {ProxKL::kForward, ProxKL::kReverse}) {
     for (int trial = 0; trial < 50; ++trial) {
-      const Problem p{{RandomCoord(rng, 2.0), RandomCoord(rng, 2.0)}, RandomRho(rng), dir};
+      const Problem p{{RandomCoord(rng, 2.0), RandomCoord(rng, 2.0)},
+                      GaussianProxCrosscheckRandomRho(rng),
+                      dir};
       std::array<double, 4> x{rng.Normal(), rng.Normal(), rng.Normal(), rng.Normal()};
       std::array<ceres::Jet<double, 4>, 4> xj;
       for (int k = 0; k < 4; ++k) xj[k] = ceres::Jet<double, 4>(x[k], k);
@@ -254,7 +256,7 @@ TEST(GaussianProxCrosscheck, HandGradientMatchesAutodiff) {
 TEST(GaussianProxCrosscheck, ForwardClosedFormMatchesOptimisers) {
   Rng rng(52);
   for (int trial = 0; trial < 200; ++trial) {
-    Problem p{{}, RandomRho(rng), ProxKL::kForward};
+    Problem p{{}, GaussianProxCrosscheckRandomRho(rng), ProxKL::kForward};
     for (int j = 0; j < 3; ++j) p.coords.push_back(RandomCoord(rng, 2.0));
     const GaussianProxResult r = GaussianProx(p.Hist(), p.Anchor(), p.rho, p.direction);
     // Strictly convex: one start (the history) is enough.
@@ -280,8 +282,9 @@ TEST(GaussianProxCrosscheck, ReverseRootFindMatchesMultiStartedOptimisers) {
   int disagreements_resolved_in_our_favour = 0;
   for (int trial = 0; trial < 300; ++trial) {
     // Means spread widely so that many instances have two local minima (δ = m_h − m_a large).
-    const Problem p{
-        {RandomCoord(rng, trial % 2 == 0 ? 2.0 : 8.0)}, RandomRho(rng), ProxKL::kReverse};
+    const Problem p{{RandomCoord(rng, trial % 2 == 0 ? 2.0 : 8.0)},
+                    GaussianProxCrosscheckRandomRho(rng),
+                    ProxKL::kReverse};
     const GaussianProxResult r = GaussianProx(p.Hist(), p.Anchor(), p.rho, p.direction);
     const auto [nlopt_best, ceres_best] = MultiStart<2>(p, 8);
     ExpectMatches(p, r, nlopt_best, "nlopt", true);
@@ -303,7 +306,7 @@ TEST(GaussianProxCrosscheck, ReverseRootFindIsNoWorseInSeveralDimensions) {
   // is asserted; where an oracle reaches our objective it must also reach our minimiser.
   Rng rng(54);
   for (int trial = 0; trial < 60; ++trial) {
-    Problem p{{}, RandomRho(rng), ProxKL::kReverse};
+    Problem p{{}, GaussianProxCrosscheckRandomRho(rng), ProxKL::kReverse};
     for (int j = 0; j < 3; ++j) p.coords.push_back(RandomCoord(rng, 4.0));
     const GaussianProxResult r = GaussianProx(p.Hist(), p.Anchor(), p.rho, p.direction);
     const auto [nlopt_best, ceres_best] = MultiStart<6>(p, 6);

@@ -25,17 +25,17 @@ namespace mnemo {
 namespace {
 
 // Fixed RapidCheck seed unless RC_PARAMS is already set (deep mode locally).
-const bool kRapidCheckSeed = [] { return setenv("RC_PARAMS", "seed=1515", 0) == 0; }();
+const bool kGaussianProxRapidCheckSeed = [] { return setenv("RC_PARAMS", "seed=1515", 0) == 0; }();
 
 constexpr ProxKL kBoth[] = {ProxKL::kForward, ProxKL::kReverse};
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using ::mnemo::testing::kInf;
 
 DiagGaussian Gaussian1D(double m, double s) {
   return DiagGaussian{Eigen::VectorXd::Constant(1, m), Eigen::VectorXd::Constant(1, s)};
 }
 
 // μ_j ~ N(0, 1), σ_j = 10^U with U uniform on [−1, 1): a spread of scales.
-DiagGaussian RandomGaussian(Eigen::Index d, Rng& rng) {
+DiagGaussian GaussianProxRandomGaussian(Eigen::Index d, Rng& rng) {
   DiagGaussian g{Eigen::VectorXd(d), Eigen::VectorXd(d)};
   for (Eigen::Index j = 0; j < d; ++j) {
     g.mean(j) = rng.Normal();
@@ -44,7 +44,7 @@ DiagGaussian RandomGaussian(Eigen::Index d, Rng& rng) {
   return g;
 }
 
-double RandomRho(Rng& rng) {
+double GaussianProxRandomRho(Rng& rng) {
   return std::pow(10.0, 4.0 * rng.Uniform01() - 2.0);
 }  // [1e-2, 1e2)
 
@@ -112,11 +112,11 @@ Profile ReverseProfileOnGrid(double m_h, double s_h, double m_a, double s_a, dou
 
 // Central differences of the objective in (m_j, s_j), step h_j = 1e-5 · s_j (≈ ε^{1/3} scale:
 // truncation O(h²) and rounding O(ε f / h) both ≈ 1e-10 relative).
-Eigen::VectorXd FiniteDifferenceGradient(const DiagGaussian& pi,
-                                         const DiagGaussian& hist,
-                                         const DiagGaussian& anchor,
-                                         double rho,
-                                         ProxKL direction) {
+Eigen::VectorXd GaussianProxFiniteDifferenceGradient(const DiagGaussian& pi,
+                                                     const DiagGaussian& hist,
+                                                     const DiagGaussian& anchor,
+                                                     double rho,
+                                                     ProxKL direction) {
   const Eigen::Index d = pi.dim();
   Eigen::VectorXd grad(2 * d);
   for (Eigen::Index j = 0; j < d; ++j) {
@@ -136,9 +136,10 @@ Eigen::VectorXd FiniteDifferenceGradient(const DiagGaussian& pi,
 TEST(GaussianProx, ObjectiveMatchesTheDefiningFormula) {
   Rng rng(1);
   for (int trial = 0; trial < 50; ++trial) {
-    const DiagGaussian pi = RandomGaussian(1, rng), hist = RandomGaussian(1, rng),
-                       anchor = RandomGaussian(1, rng);
-    const double rho = RandomRho(rng);
+    const DiagGaussian pi = GaussianProxRandomGaussian(1, rng),
+                       hist = GaussianProxRandomGaussian(1, rng),
+                       anchor = GaussianProxRandomGaussian(1, rng);
+    const double rho = GaussianProxRandomRho(rng);
     for (ProxKL dir : kBoth) {
       const double expected = ObjectiveByHand(pi.mean(0), pi.std(0), hist.mean(0), hist.std(0),
                                               anchor.mean(0), anchor.std(0), rho, dir);
@@ -151,10 +152,12 @@ TEST(GaussianProx, ProxSatisfiesFirstOrderConditions) {
   Rng rng(2);
   for (ProxKL dir : kBoth) {
     for (int trial = 0; trial < 200; ++trial) {
-      const DiagGaussian hist = RandomGaussian(3, rng), anchor = RandomGaussian(3, rng);
-      const double rho = RandomRho(rng);
+      const DiagGaussian hist = GaussianProxRandomGaussian(3, rng),
+                         anchor = GaussianProxRandomGaussian(3, rng);
+      const double rho = GaussianProxRandomRho(rng);
       const GaussianProxResult r = GaussianProx(hist, anchor, rho, dir);
-      const Eigen::VectorXd grad = FiniteDifferenceGradient(r.minimiser, hist, anchor, rho, dir);
+      const Eigen::VectorXd grad =
+          GaussianProxFiniteDifferenceGradient(r.minimiser, hist, anchor, rho, dir);
       // Scale-free stationarity: |∂f/∂m_j| s_j and |∂f/∂s_j| s_j relative to 1 + f. A minimiser
       // displaced by Δ has a gradient ≈ f'' Δ, so 1e-7 detects Δ/s ≳ 1e-7; the FD error is ≈1e-10.
       for (Eigen::Index j = 0; j < 3; ++j)
@@ -164,7 +167,8 @@ TEST(GaussianProx, ProxSatisfiesFirstOrderConditions) {
       // The check has power: one percent away from π* the gradient is far from zero.
       DiagGaussian off = r.minimiser;
       off.std(0) *= 1.01;
-      const Eigen::VectorXd grad_off = FiniteDifferenceGradient(off, hist, anchor, rho, dir);
+      const Eigen::VectorXd grad_off =
+          GaussianProxFiniteDifferenceGradient(off, hist, anchor, rho, dir);
       EXPECT_GT(std::abs(grad_off(1)) * off.std(0), 1e-5 * (1.0 + r.objective));
     }
   }
@@ -173,7 +177,8 @@ TEST(GaussianProx, ProxSatisfiesFirstOrderConditions) {
 TEST(GaussianProx, ResultFieldsAreTheTermsAtTheMinimiser) {
   Rng rng(3);
   for (ProxKL dir : kBoth) {
-    const DiagGaussian hist = RandomGaussian(4, rng), anchor = RandomGaussian(4, rng);
+    const DiagGaussian hist = GaussianProxRandomGaussian(4, rng),
+                       anchor = GaussianProxRandomGaussian(4, rng);
     const double rho = 0.7;
     const GaussianProxResult r = GaussianProx(hist, anchor, rho, dir);
     EXPECT_DOUBLE_EQ(r.w2_squared, GaussianW2Squared(r.minimiser, hist));
@@ -192,8 +197,9 @@ TEST(GaussianProx, ProxBeatsRandomPerturbations) {
   Rng rng(4);
   for (ProxKL dir : kBoth) {
     for (int trial = 0; trial < 100; ++trial) {
-      const DiagGaussian hist = RandomGaussian(2, rng), anchor = RandomGaussian(2, rng);
-      const double rho = RandomRho(rng);
+      const DiagGaussian hist = GaussianProxRandomGaussian(2, rng),
+                         anchor = GaussianProxRandomGaussian(2, rng);
+      const double rho = GaussianProxRandomRho(rng);
       const GaussianProxResult r = GaussianProx(hist, anchor, rho, dir);
       for (int p = 0; p < 50; ++p) {
         // Perturbations of every size from 1e-6 to 1 in (m, log s): global, not only local.
@@ -265,10 +271,10 @@ TEST(GaussianProx, ProxTendsToAnchorAsRhoToInfinity) {
 // profile g(s) (found by the scan in ReverseObjectiveHasSeveralLocalMinima): in the first, third
 // and fourth the global one is the wide branch far from the anchor, in the second it is the narrow
 // branch at the anchor; the fifth is within 1e-3 of the tie of the second family.
-struct Instance {
+struct GaussianProxInstance {
   double m_h, s_h, m_a, s_a, rho;
 };
-constexpr Instance kAdversarial[] = {
+constexpr GaussianProxInstance kAdversarial[] = {
     {1.5, 4.7, 0.0, 0.05, 3.0},       {14.0, 0.03, 0.0, 0.15, 44.0},
     {5.0, 0.5, 0.0, 0.04, 1.3},       {2.0, 3.0, 0.0, 0.01, 0.3},
     {16.8163, 0.03, 0.0, 0.15, 44.0}, {16.8183, 0.03, 0.0, 0.15, 44.0},
@@ -276,7 +282,7 @@ constexpr Instance kAdversarial[] = {
     {1e-3, 1e2, 0.0, 1e-2, 1e2},      {-40.0, 0.2, 40.0, 0.2, 5.0},
 };
 
-void ExpectGlobalOnGrid(const Instance& in, int n) {
+void ExpectGlobalOnGrid(const GaussianProxInstance& in, int n) {
   const Profile p = ReverseProfileOnGrid(in.m_h, in.s_h, in.m_a, in.s_a, in.rho, n);
   const GaussianProxResult r = GaussianProx(Gaussian1D(in.m_h, in.s_h), Gaussian1D(in.m_a, in.s_a),
                                             in.rho, ProxKL::kReverse);
@@ -298,12 +304,12 @@ void ExpectGlobalOnGrid(const Instance& in, int n) {
 }
 
 TEST(GaussianProx, ReverseProxIsGlobalMinimiser) {
-  for (const Instance& in : kAdversarial) ExpectGlobalOnGrid(in, 20000);
+  for (const GaussianProxInstance& in : kAdversarial) ExpectGlobalOnGrid(in, 20000);
   Rng rng(5);
   for (int trial = 0; trial < 100; ++trial) {
-    const Instance in{3.0 * rng.Normal(), std::pow(10.0, 3.0 * rng.Uniform01() - 2.0),
-                      3.0 * rng.Normal(), std::pow(10.0, 3.0 * rng.Uniform01() - 2.0),
-                      std::pow(10.0, 4.0 * rng.Uniform01() - 2.0)};
+    const GaussianProxInstance in{3.0 * rng.Normal(), std::pow(10.0, 3.0 * rng.Uniform01() - 2.0),
+                                  3.0 * rng.Normal(), std::pow(10.0, 3.0 * rng.Uniform01() - 2.0),
+                                  std::pow(10.0, 4.0 * rng.Uniform01() - 2.0)};
     ExpectGlobalOnGrid(in, 4000);
   }
 }
@@ -316,10 +322,10 @@ TEST(GaussianProx, ReverseObjectiveHasSeveralLocalMinima) {
   Rng rng(6);
   int several = 0, narrow_wins = 0, wide_wins = 0;
   for (int trial = 0; trial < 600; ++trial) {
-    const Instance in{std::pow(10.0, 3.0 * rng.Uniform01() - 1.0),
-                      std::pow(10.0, 3.0 * rng.Uniform01() - 2.0), 0.0,
-                      std::pow(10.0, 3.0 * rng.Uniform01() - 2.0),
-                      std::pow(10.0, 4.0 * rng.Uniform01() - 2.0)};
+    const GaussianProxInstance in{std::pow(10.0, 3.0 * rng.Uniform01() - 1.0),
+                                  std::pow(10.0, 3.0 * rng.Uniform01() - 2.0), 0.0,
+                                  std::pow(10.0, 3.0 * rng.Uniform01() - 2.0),
+                                  std::pow(10.0, 4.0 * rng.Uniform01() - 2.0)};
     const Profile p = ReverseProfileOnGrid(in.m_h, in.s_h, in.m_a, in.s_a, in.rho, 3000);
     if (p.local_minima.size() < 2) continue;
     ++several;
@@ -386,7 +392,8 @@ TEST(GaussianProx, AnchorSensitivityTendsToOneAsRhoGrows) {
 TEST(GaussianProx, ProxSeparatesOverCoordinates) {
   Rng rng(7);
   for (ProxKL dir : kBoth) {
-    const DiagGaussian hist = RandomGaussian(5, rng), anchor = RandomGaussian(5, rng);
+    const DiagGaussian hist = GaussianProxRandomGaussian(5, rng),
+                       anchor = GaussianProxRandomGaussian(5, rng);
     const GaussianProxResult r = GaussianProx(hist, anchor, 2.5, dir);
     for (Eigen::Index j = 0; j < 5; ++j) {
       const GaussianProxResult rj =

@@ -30,7 +30,9 @@ namespace {
 
 using ::mnemo::testing::DoubleInRange;
 
-const bool kRapidCheckSeed = [] { return setenv("RC_PARAMS", "seed=2728", 0) == 0; }();
+const bool kGaussianSampleFusionRapidCheckSeed = [] {
+  return setenv("RC_PARAMS", "seed=2728", 0) == 0;
+}();
 
 Eigen::MatrixXd Normals(
     Eigen::Index n, Eigen::Index d, Rng& rng, double scale = 1.0, double shift = 0.0) {
@@ -40,7 +42,9 @@ Eigen::MatrixXd Normals(
   return x;
 }
 
-GaussianSampleFusionOptions Options(double epsilon, SampleTransport transport, int ddof = 0) {
+GaussianSampleFusionOptions GaussianSampleFusionTestOptions(double epsilon,
+                                                            SampleTransport transport,
+                                                            int ddof = 0) {
   GaussianSampleFusionOptions o;
   o.sinkhorn.epsilon = epsilon;
   o.sinkhorn.tol = 1e-13;
@@ -62,13 +66,13 @@ TEST(GaussianSampleFusion, TransportedIsPlanTransposeTimesSource) {
   Rng rng(201);
   const Eigen::MatrixXd a = Normals(7, 3, rng), b = Normals(7, 3, rng, 2.0, 1.0);
   const GaussianSampleFusionResult r =
-      GaussianSampleFuse(a, b, Options(0.5, SampleTransport::kAsWritten));
+      GaussianSampleFuse(a, b, GaussianSampleFusionTestOptions(0.5, SampleTransport::kAsWritten));
   ASSERT_TRUE(r.sinkhorn.converged) << r.sinkhorn.message;
   // Line 19: C_pq = ‖a_p − b_q‖², marginals 1/n; recompute the plan from that instance.
   Eigen::MatrixXd cost(7, 7);
   for (int p = 0; p < 7; ++p)
     for (int q = 0; q < 7; ++q) cost(p, q) = (a.row(p) - b.row(q)).squaredNorm();
-  SinkhornOptions so = Options(0.5, SampleTransport::kAsWritten).sinkhorn;
+  SinkhornOptions so = GaussianSampleFusionTestOptions(0.5, SampleTransport::kAsWritten).sinkhorn;
   const Eigen::VectorXd w = Eigen::VectorXd::Constant(7, 1.0 / 7.0);
   const SinkhornResult ref = Sinkhorn(w, w, cost, so);
   EXPECT_LE((ref.plan - r.sinkhorn.plan).lpNorm<Eigen::Infinity>(), 1e-15);
@@ -84,7 +88,7 @@ TEST(GaussianSampleFusion, GaussianSampleFusionMeanShrinksByN) {
   for (Eigen::Index n : {2, 5, 16, 40}) {
     const Eigen::MatrixXd a = Normals(n, 2, rng, 1.0, 3.0), b = Normals(n, 2, rng, 0.5, -1.0);
     const GaussianSampleFusionResult r =
-        GaussianSampleFuse(a, b, Options(0.5, SampleTransport::kAsWritten));
+        GaussianSampleFuse(a, b, GaussianSampleFusionTestOptions(0.5, SampleTransport::kAsWritten));
     ASSERT_TRUE(r.sinkhorn.converged) << r.sinkhorn.message;
     const Eigen::VectorXd expected = a.colwise().mean().transpose() / static_cast<double>(n);
     EXPECT_LE((r.fused.mean - expected).lpNorm<Eigen::Infinity>(),
@@ -102,9 +106,10 @@ TEST(GaussianSampleFusion, AsWrittenStdIsBarycentricStdOverN) {
   for (int ddof : {0, 1}) {
     const Eigen::Index n = 9;
     const Eigen::MatrixXd a = Normals(n, 3, rng), b = Normals(n, 3, rng, 1.5);
-    const auto w = GaussianSampleFuse(a, b, Options(1.0, SampleTransport::kAsWritten, ddof));
-    const auto bary =
-        GaussianSampleFuse(a, b, Options(1.0, SampleTransport::kBarycentricProjection, ddof));
+    const auto w = GaussianSampleFuse(
+        a, b, GaussianSampleFusionTestOptions(1.0, SampleTransport::kAsWritten, ddof));
+    const auto bary = GaussianSampleFuse(
+        a, b, GaussianSampleFusionTestOptions(1.0, SampleTransport::kBarycentricProjection, ddof));
     ASSERT_TRUE(w.sinkhorn.converged && bary.sinkhorn.converged);
     EXPECT_LE((w.fused.std * static_cast<double>(n) - bary.fused.std).lpNorm<Eigen::Infinity>(),
               1e-13);
@@ -120,9 +125,10 @@ TEST(GaussianSampleFusion, FusedStdIsAtMostSourceStd) {
     const Eigen::Index n = 4 + trial;
     const Eigen::MatrixXd a = Normals(n, 2, rng), b = Normals(n, 2, rng, 1.5);
     for (double eps : {5.0, 2.0, 1.0}) {
-      const auto bary =
-          GaussianSampleFuse(a, b, Options(eps, SampleTransport::kBarycentricProjection));
-      const auto w = GaussianSampleFuse(a, b, Options(eps, SampleTransport::kAsWritten));
+      const auto bary = GaussianSampleFuse(
+          a, b, GaussianSampleFusionTestOptions(eps, SampleTransport::kBarycentricProjection));
+      const auto w = GaussianSampleFuse(
+          a, b, GaussianSampleFusionTestOptions(eps, SampleTransport::kAsWritten));
       ASSERT_TRUE(bary.sinkhorn.converged) << bary.sinkhorn.message;
       const Eigen::VectorXd source_std = ColumnStd(a, 0);
       for (Eigen::Index j = 0; j < 2; ++j) {
@@ -139,8 +145,8 @@ TEST(GaussianSampleFusion, BarycentricProjectionPreservesSourceMean) {
   for (Eigen::Index n : {2, 6, 20}) {
     const Eigen::MatrixXd a = Normals(n, 3, rng, 1.0, 2.0), b = Normals(n, 3, rng, 1.0, -4.0);
     for (double eps : {10.0, 1.0, 0.5}) {
-      const auto r =
-          GaussianSampleFuse(a, b, Options(eps, SampleTransport::kBarycentricProjection));
+      const auto r = GaussianSampleFuse(
+          a, b, GaussianSampleFusionTestOptions(eps, SampleTransport::kBarycentricProjection));
       ASSERT_TRUE(r.sinkhorn.converged) << r.sinkhorn.message;
       EXPECT_LE((r.fused.mean - a.colwise().mean().transpose()).lpNorm<Eigen::Infinity>(),
                 1e-12 * a.cwiseAbs().maxCoeff());
@@ -165,7 +171,8 @@ TEST(GaussianSampleFusion, BarycentricProjectionTendsToAPermutationOfSourceAsEps
   const double source_std = ColumnStd(a, 0)(0);
   double previous_deviation = INFINITY, previous_std = 0.0;
   for (double eps : {1.0, 0.5, 0.3}) {
-    const auto r = GaussianSampleFuse(a, b, Options(eps, SampleTransport::kBarycentricProjection));
+    const auto r = GaussianSampleFuse(
+        a, b, GaussianSampleFusionTestOptions(eps, SampleTransport::kBarycentricProjection));
     ASSERT_TRUE(r.sinkhorn.converged) << r.sinkhorn.message;
     double deviation = 0.0;  // max_k |(n P*ᵀA)_{rb[k]} − a_{ra[k]}|
     for (Eigen::Index k = 0; k < n; ++k)
@@ -192,8 +199,10 @@ TEST(GaussianSampleFusion, FusedIsIndependentOfHistMean) {
     // marginal error near 3e-13, above the tol of 1e-13 used here.)
     DiagGaussian hist_far{Eigen::Vector2d(10.0, -6.0), Eigen::Vector2d(0.7, 0.6)};
     Rng rng1(207), rng2(207);
-    const auto near = GaussianSampleFuse(current, hist_near, 12, rng1, Options(0.5, t));
-    const auto far = GaussianSampleFuse(current, hist_far, 12, rng2, Options(0.5, t));
+    const auto near =
+        GaussianSampleFuse(current, hist_near, 12, rng1, GaussianSampleFusionTestOptions(0.5, t));
+    const auto far =
+        GaussianSampleFuse(current, hist_far, 12, rng2, GaussianSampleFusionTestOptions(0.5, t));
     ASSERT_TRUE(near.sinkhorn.converged) << near.sinkhorn.message;
     ASSERT_TRUE(far.sinkhorn.converged) << far.sinkhorn.message;
     EXPECT_LE((near.sinkhorn.plan - far.sinkhorn.plan).lpNorm<Eigen::Infinity>(), 1e-12);
@@ -207,8 +216,8 @@ TEST(GaussianSampleFusion, DdofOneIsTheSampleStd) {
   const Eigen::Index n = 8;
   const Eigen::MatrixXd a = Normals(n, 2, rng), b = Normals(n, 2, rng);
   for (SampleTransport t : {SampleTransport::kAsWritten, SampleTransport::kBarycentricProjection}) {
-    const auto pop = GaussianSampleFuse(a, b, Options(0.4, t, 0));
-    const auto sample = GaussianSampleFuse(a, b, Options(0.4, t, 1));
+    const auto pop = GaussianSampleFuse(a, b, GaussianSampleFusionTestOptions(0.4, t, 0));
+    const auto sample = GaussianSampleFuse(a, b, GaussianSampleFusionTestOptions(0.4, t, 1));
     EXPECT_LE((sample.fused.std - pop.fused.std * std::sqrt(8.0 / 7.0)).lpNorm<Eigen::Infinity>(),
               1e-15);
     EXPECT_EQ(pop.fused.mean, sample.fused.mean);
@@ -221,11 +230,12 @@ TEST(GaussianSampleFusion, SamplingOverloadDrawsSourceThenTarget) {
   DiagGaussian current{Eigen::Vector3d(0.1, 0.2, 0.3), Eigen::Vector3d(1.0, 0.5, 0.25)};
   DiagGaussian hist{Eigen::Vector3d(-1.0, 0.0, 1.0), Eigen::Vector3d(0.3, 0.3, 0.3)};
   Rng rng(209), replay(209);
-  const auto r =
-      GaussianSampleFuse(current, hist, 10, rng, Options(0.2, SampleTransport::kAsWritten));
+  const auto r = GaussianSampleFuse(
+      current, hist, 10, rng, GaussianSampleFusionTestOptions(0.2, SampleTransport::kAsWritten));
   const Eigen::MatrixXd a = SampleDiagGaussian(current.mean, current.std, 10, replay);
   const Eigen::MatrixXd b = SampleDiagGaussian(hist.mean, hist.std, 10, replay);
-  const auto explicit_samples = GaussianSampleFuse(a, b, Options(0.2, SampleTransport::kAsWritten));
+  const auto explicit_samples =
+      GaussianSampleFuse(a, b, GaussianSampleFusionTestOptions(0.2, SampleTransport::kAsWritten));
   EXPECT_EQ(r.transported, explicit_samples.transported);  // bit-identical
   EXPECT_EQ(r.fused.mean, explicit_samples.fused.mean);
   EXPECT_EQ(r.fused.std, explicit_samples.fused.std);
@@ -246,7 +256,7 @@ TEST(GaussianSampleFusion, BadInputThrowsNamingField) {
   };
   Rng samples(210);
   const Eigen::MatrixXd a = Normals(4, 2, samples), b = Normals(4, 2, samples);
-  const auto ok = Options(0.5, SampleTransport::kAsWritten);
+  const auto ok = GaussianSampleFusionTestOptions(0.5, SampleTransport::kAsWritten);
   EXPECT_PRED2(starts_with, message([&] { GaussianSampleFuse(a.topRows(1), b.topRows(1), ok); }),
                "source:");
   EXPECT_PRED2(starts_with, message([&] { GaussianSampleFuse(a, b.topRows(3), ok); }), "target:");
@@ -279,7 +289,7 @@ TEST(GaussianSampleFusion, ZeroStdIsReportedOrFlooredOnRequest) {
   Rng rng(41);
   Eigen::MatrixXd a = Normals(6, 2, rng), b = Normals(6, 2, rng);
   a.col(1).setZero();
-  auto options = Options(0.5, SampleTransport::kBarycentricProjection);
+  auto options = GaussianSampleFusionTestOptions(0.5, SampleTransport::kBarycentricProjection);
   const GaussianSampleFusionResult bare = GaussianSampleFuse(a, b, options);
   EXPECT_TRUE(bare.converged) << bare.sinkhorn.message;
   EXPECT_FALSE(bare.valid);
@@ -305,7 +315,8 @@ TEST(GaussianSampleFusion, ZeroStdIsReportedOrFlooredOnRequest) {
 TEST(GaussianSampleFusion, FailedSinkhornIsReported) {
   Rng rng(42);
   const Eigen::MatrixXd a = Normals(4, 1, rng), b = Normals(4, 1, rng, 1.0, 100.0);
-  GaussianSampleFusionOptions options = Options(1e-3, SampleTransport::kAsWritten);
+  GaussianSampleFusionOptions options =
+      GaussianSampleFusionTestOptions(1e-3, SampleTransport::kAsWritten);
   options.sinkhorn.domain = SinkhornDomain::kPlain;
   const GaussianSampleFusionResult r = GaussianSampleFuse(a, b, options);
   EXPECT_FALSE(r.converged);
@@ -358,8 +369,10 @@ RC_GTEST_PROP(GaussianSampleFusionLaws, MeansAreSourceMeanOverNAndSourceMean, ()
   const int d = *rc::gen::inRange(1, 4);
   const Eigen::MatrixXd a = DrawSamples(n, d), b = DrawSamples(n, d);
   const double eps = DrawEpsilon(a, b);
-  const auto w = GaussianSampleFuse(a, b, Options(eps, SampleTransport::kAsWritten));
-  const auto bary = GaussianSampleFuse(a, b, Options(eps, SampleTransport::kBarycentricProjection));
+  const auto w =
+      GaussianSampleFuse(a, b, GaussianSampleFusionTestOptions(eps, SampleTransport::kAsWritten));
+  const auto bary = GaussianSampleFuse(
+      a, b, GaussianSampleFusionTestOptions(eps, SampleTransport::kBarycentricProjection));
   RC_ASSERT(w.sinkhorn.converged);
   RC_ASSERT(bary.sinkhorn.converged);
   const Eigen::VectorXd source_mean = a.colwise().mean().transpose();
@@ -376,8 +389,10 @@ RC_GTEST_PROP(GaussianSampleFusionLaws, TargetTranslationDoesNotChangeTheFusion,
   const Eigen::RowVectorXd c = Eigen::Map<const Eigen::RowVectorXd>(shift.data(), d);
   const Eigen::MatrixXd moved = b.rowwise() + c;
   const double eps = DrawEpsilon(a, b);  // the plan of b + c equals that of b: one ε for both
-  const auto r0 = GaussianSampleFuse(a, b, Options(eps, SampleTransport::kAsWritten));
-  const auto r1 = GaussianSampleFuse(a, moved, Options(eps, SampleTransport::kAsWritten));
+  const auto r0 =
+      GaussianSampleFuse(a, b, GaussianSampleFusionTestOptions(eps, SampleTransport::kAsWritten));
+  const auto r1 = GaussianSampleFuse(
+      a, moved, GaussianSampleFusionTestOptions(eps, SampleTransport::kAsWritten));
   RC_ASSERT(r0.sinkhorn.converged);
   RC_ASSERT(r1.sinkhorn.converged);
   RC_ASSERT((r0.sinkhorn.plan - r1.sinkhorn.plan).lpNorm<Eigen::Infinity>() <= 1e-11);

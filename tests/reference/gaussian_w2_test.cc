@@ -18,9 +18,9 @@
 namespace mnemo {
 namespace {
 
-const bool kRapidCheckSeed = [] { return setenv("RC_PARAMS", "seed=2202", 0) == 0; }();
+const bool kGaussianW2RapidCheckSeed = [] { return setenv("RC_PARAMS", "seed=2202", 0) == 0; }();
 
-DiagGaussian RandomGaussian(Eigen::Index d, Rng& rng) {
+DiagGaussian GaussianW2RandomGaussian(Eigen::Index d, Rng& rng) {
   DiagGaussian g{Eigen::VectorXd(d), Eigen::VectorXd(d)};
   for (Eigen::Index j = 0; j < d; ++j) {
     g.mean(j) = 2.0 * rng.Normal();
@@ -37,8 +37,8 @@ TEST(GaussianW2, W2IsAMetric) {
   Rng rng(11);
   for (int trial = 0; trial < 2000; ++trial) {
     const Eigen::Index d = 1 + trial % 4;
-    const DiagGaussian a = RandomGaussian(d, rng), b = RandomGaussian(d, rng),
-                       c = RandomGaussian(d, rng);
+    const DiagGaussian a = GaussianW2RandomGaussian(d, rng), b = GaussianW2RandomGaussian(d, rng),
+                       c = GaussianW2RandomGaussian(d, rng);
     // Symmetry (exact: the same squared differences in the other order).
     EXPECT_EQ(GaussianW2Squared(a, b), GaussianW2Squared(b, a));
     // Zero iff equal.
@@ -57,7 +57,7 @@ TEST(GaussianW2, TriangleInequalityIsTightOnAGeodesic) {
   // triangle inequality holds with equality through it (and fails for W_2² unless t ∈ {0, 1}).
   Rng rng(12);
   for (int trial = 0; trial < 100; ++trial) {
-    const DiagGaussian a = RandomGaussian(3, rng), c = RandomGaussian(3, rng);
+    const DiagGaussian a = GaussianW2RandomGaussian(3, rng), c = GaussianW2RandomGaussian(3, rng);
     const double t = rng.Uniform01();
     const DiagGaussian b{(1 - t) * a.mean + t * c.mean, (1 - t) * a.std + t * c.std};
     EXPECT_NEAR(W2(a, b) + W2(b, c), W2(a, c), 1e-12 * W2(a, c));
@@ -72,7 +72,7 @@ TEST(GaussianW2, W2MatchesOneDimensionalQuantileFormula) {
   Rng rng(13);
   boost::math::quadrature::tanh_sinh<double> integrator;
   for (int trial = 0; trial < 40; ++trial) {
-    const DiagGaussian a = RandomGaussian(1, rng), b = RandomGaussian(1, rng);
+    const DiagGaussian a = GaussianW2RandomGaussian(1, rng), b = GaussianW2RandomGaussian(1, rng);
     const boost::math::normal_distribution<double> fa(a.mean(0), a.std(0)), fb(b.mean(0), b.std(0));
     const auto integrand = [&](double u) {
       const double diff = quantile(fa, u) - quantile(fb, u);
@@ -88,7 +88,7 @@ TEST(GaussianW2, W2MatchesOneDimensionalQuantileFormula) {
 
 TEST(GaussianW2, W2SquaredAddsOverCoordinates) {
   Rng rng(14);
-  const DiagGaussian a = RandomGaussian(5, rng), b = RandomGaussian(5, rng);
+  const DiagGaussian a = GaussianW2RandomGaussian(5, rng), b = GaussianW2RandomGaussian(5, rng);
   double sum = 0.0;
   for (Eigen::Index j = 0; j < 5; ++j)
     sum += GaussianW2Squared(DiagGaussian{a.mean.segment(j, 1), a.std.segment(j, 1)},

@@ -27,7 +27,9 @@ using ::mnemo::testing::ExpectThrowsNaming;
 using ::mnemo::testing::Vec;
 
 // Fixed RapidCheck seed unless RC_PARAMS is set in the environment.
-const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=1033", /*overwrite=*/0) == 0; }();
+const bool kGradientFusionRcSeeded = [] {
+  return setenv("RC_PARAMS", "seed=1033", /*overwrite=*/0) == 0;
+}();
 
 Eigen::VectorXd NormalVector(int n, Rng& rng) {
   Eigen::VectorXd v(n);
@@ -35,7 +37,9 @@ Eigen::VectorXd NormalVector(int n, Rng& rng) {
   return v;
 }
 
-GradientFusionOptions Options(FusionForm form, double alpha = 1.0, double eps = 1e-8) {
+GradientFusionOptions GradientFusionTestOptions(FusionForm form,
+                                                double alpha = 1.0,
+                                                double eps = 1e-8) {
   GradientFusionOptions o;
   o.form = form;
   o.alpha = alpha;
@@ -58,7 +62,8 @@ TEST(GradientFusion, RecursiveFusionIsEmaOfInstantGradients) {
   Rng rng(20240611);
   const int d = 4;
   const int steps = 12;
-  const GradientFusionOptions options = Options(FusionForm::kRecursive, 2.5, 1e-8);
+  const GradientFusionOptions options =
+      GradientFusionTestOptions(FusionForm::kRecursive, 2.5, 1e-8);
   std::vector<Eigen::VectorXd> grads;
   std::vector<double> betas;
   Eigen::VectorXd fused = Eigen::VectorXd::Zero(d);
@@ -96,7 +101,7 @@ TEST(GradientFusion, RecursiveFirstStepShrinksInstantGradient) {
   // At t = 1, ∇_0^all = 0, so ∇_1^all = (1 − β_1) ∇_1; with empty memory β_1 = 1/2.
   const Eigen::VectorXd grad = Vec({2.0, -4.0});
   const FusedGradient out = FuseGradient(grad, Eigen::VectorXd::Zero(2), Eigen::VectorXd::Zero(2),
-                                         Options(FusionForm::kRecursive));
+                                         GradientFusionTestOptions(FusionForm::kRecursive));
   EXPECT_EQ(out.beta, 0.5);
   EXPECT_EQ(out.fused, Vec({1.0, -2.0}));
 }
@@ -109,7 +114,7 @@ RC_GTEST_PROP(GradientFusion, ConvexFusionIsConvexCombination, ()) {
   const double alpha = *DoubleInRange(-20.0, 20.0);
   const double eps = *DoubleInRange(1e-10, 0.4);
   const FusedGradient out =
-      FuseGradient(grad, hist, prev, Options(FusionForm::kConvex, alpha, eps));
+      FuseGradient(grad, hist, prev, GradientFusionTestOptions(FusionForm::kConvex, alpha, eps));
   RC_ASSERT(out.beta == AdaptiveGate(hist, grad, alpha, eps));
   RC_ASSERT(out.beta >= eps);
   RC_ASSERT(out.beta <= 1.0 - eps);
@@ -128,7 +133,7 @@ RC_GTEST_PROP(GradientFusion, ConvexFusionIsConvexCombination, ()) {
 TEST(GradientFusion, ConvexIgnoresPreviousFusedDirection) {
   const Eigen::VectorXd grad = Vec({1.0, 2.0, -1.0});
   const Eigen::VectorXd hist = Vec({0.5, 2.5, 0.0});
-  const auto o = Options(FusionForm::kConvex, 1.3);
+  const auto o = GradientFusionTestOptions(FusionForm::kConvex, 1.3);
   EXPECT_EQ(FuseGradient(grad, hist, Vec({0, 0, 0}), o).fused,
             FuseGradient(grad, hist, Vec({9, -7, 3}), o).fused);
 }
@@ -138,7 +143,7 @@ TEST(GradientFusion, FixedBetaOverridesGate) {
   const Eigen::VectorXd hist = Vec({-3.0, 1.0, 4.0});
   const Eigen::VectorXd prev = Vec({0.25, 0.75, -1.5});
   for (FusionForm form : {FusionForm::kRecursive, FusionForm::kConvex}) {
-    GradientFusionOptions o = Options(form, 5.0);
+    GradientFusionOptions o = GradientFusionTestOptions(form, 5.0);
     o.beta = 0.3;
     const FusedGradient out = FuseGradient(grad, hist, prev, o);
     EXPECT_EQ(out.beta, 0.3) << ToString(form);
@@ -149,7 +154,7 @@ TEST(GradientFusion, FixedBetaOverridesGate) {
     EXPECT_LE((out.fused - expected).norm(), 1e-15 * expected.norm()) << ToString(form);
   }
   // The endpoints β ∈ {0, 1} are allowed (the clip of eq. 10 does not apply to a fixed β).
-  GradientFusionOptions o = Options(FusionForm::kRecursive);
+  GradientFusionOptions o = GradientFusionTestOptions(FusionForm::kRecursive);
   o.beta = 0.0;
   EXPECT_EQ(FuseGradient(grad, hist, prev, o).fused, grad);
   o.beta = 1.0;
@@ -166,13 +171,14 @@ TEST(GradientFusion, RecursiveIgnoresHistExceptThroughBeta) {
   const Eigen::VectorXd grad = Vec({1.0, 0.5, 0.0});
   const Eigen::VectorXd prev = Vec({-0.2, 1.0, 0.0});
   const Eigen::VectorXd hist = Vec({0.8, 0.1, 3.0});
-  const auto recursive = Options(FusionForm::kRecursive, 4.0);
+  const auto recursive = GradientFusionTestOptions(FusionForm::kRecursive, 4.0);
   const FusedGradient r = FuseGradient(grad, hist, prev, recursive);
   EXPECT_EQ(r.fused[2], 0.0);
   const double beta = AdaptiveGate(hist, grad, 4.0, 1e-8);
   EXPECT_EQ(r.beta, beta);
   EXPECT_LE((r.fused - (beta * prev + (1.0 - beta) * grad)).norm(), 1e-15);
-  const FusedGradient c = FuseGradient(grad, hist, prev, Options(FusionForm::kConvex, 4.0));
+  const FusedGradient c =
+      FuseGradient(grad, hist, prev, GradientFusionTestOptions(FusionForm::kConvex, 4.0));
   EXPECT_GT(std::abs(c.fused[2]), 0.1);
 
   // Two retrieved directions with the same gate give the same fused direction; with a fixed β
@@ -194,7 +200,8 @@ RC_GTEST_PROP(GradientFusion, RecursiveFusionIsConvexInPreviousAndInstant, ()) {
   const Eigen::VectorXd hist = DrawVector(n, -100.0, 100.0);
   const Eigen::VectorXd prev = DrawVector(n, -100.0, 100.0);
   const double alpha = *DoubleInRange(-20.0, 20.0);
-  const FusedGradient out = FuseGradient(grad, hist, prev, Options(FusionForm::kRecursive, alpha));
+  const FusedGradient out =
+      FuseGradient(grad, hist, prev, GradientFusionTestOptions(FusionForm::kRecursive, alpha));
   RC_ASSERT(out.beta == AdaptiveGate(hist, grad, alpha, 1e-8));
   for (int i = 0; i < n; ++i) {
     const double tol = 1e-13 * (1.0 + std::abs(grad[i]) + std::abs(prev[i]));
@@ -217,7 +224,7 @@ TEST(GradientFusion, BadInputThrowsNamingField) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
   for (FusionForm form : {FusionForm::kRecursive, FusionForm::kConvex}) {
-    const auto o = Options(form);
+    const auto o = GradientFusionTestOptions(form);
     ExpectThrowsNaming([&] { FuseGradient(g, Vec({1.0}), z, o); }, "grad_hist");
     ExpectThrowsNaming([&] { FuseGradient(g, z, Vec({1.0, 2.0, 3.0}), o); }, "grad_all_prev");
     ExpectThrowsNaming(
@@ -226,9 +233,11 @@ TEST(GradientFusion, BadInputThrowsNamingField) {
     ExpectThrowsNaming([&] { FuseGradient(g, Vec({0.0, inf}), z, o); }, "grad_hist");
     ExpectThrowsNaming([&] { FuseGradient(g, z, Vec({-inf, 0.0}), o); }, "grad_all_prev");
     for (double alpha : {nan, inf, -inf})
-      ExpectThrowsNaming([&] { FuseGradient(g, z, z, Options(form, alpha)); }, "alpha");
+      ExpectThrowsNaming([&] { FuseGradient(g, z, z, GradientFusionTestOptions(form, alpha)); },
+                         "alpha");
     for (double eps : {0.0, -1.0, 0.5, nan})
-      ExpectThrowsNaming([&] { FuseGradient(g, z, z, Options(form, 1.0, eps)); }, "eps");
+      ExpectThrowsNaming([&] { FuseGradient(g, z, z, GradientFusionTestOptions(form, 1.0, eps)); },
+                         "eps");
     for (double beta : {-1e-12, 1.0 + 1e-12, nan, inf}) {
       GradientFusionOptions bad = o;
       bad.beta = beta;

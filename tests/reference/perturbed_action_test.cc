@@ -23,7 +23,9 @@ using ::mnemo::testing::ExpectThrowsNaming;
 using ::mnemo::testing::Vec;
 
 // Fixed RapidCheck seed unless RC_PARAMS is set in the environment.
-const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=1033", /*overwrite=*/0) == 0; }();
+const bool kPerturbedActionRcSeeded = [] {
+  return setenv("RC_PARAMS", "seed=1033", /*overwrite=*/0) == 0;
+}();
 
 PerturbationSchedule Schedule(double lambda_min,
                               double lambda_max,

@@ -24,22 +24,17 @@ namespace {
 using ::mnemo::testing::ExpectThrowsNaming;
 
 // RapidCheck runs with a fixed seed unless RC_PARAMS is already set (scripts/test.sh sets one).
-[[maybe_unused]] const bool kRapidCheckSeeded =
+[[maybe_unused]] const bool kRetrievalRapidCheckSeeded =
     (setenv("RC_PARAMS", "seed=20261213 max_success=100", 0), true);
 
 const std::vector<Weighting> kAllWeightings = {Weighting::kSoftmax, Weighting::kMedianSoftmax,
                                                Weighting::kExpDistance,
                                                Weighting::kInverseDistance};
 
-Eigen::MatrixXd RandomMatrix(Eigen::Index rows, Eigen::Index cols, Rng& rng) {
-  Eigen::MatrixXd x(rows, cols);
-  for (Eigen::Index j = 0; j < cols; ++j)
-    for (Eigen::Index i = 0; i < rows; ++i) x(i, j) = rng.Normal();
-  return x;
-}
+using ::mnemo::testing::RandomNormalMatrix;
 
-Eigen::VectorXd RandomVector(Eigen::Index d, Rng& rng) {
-  return RandomMatrix(d, 1, rng);
+Eigen::VectorXd RetrievalRandomVector(Eigen::Index d, Rng& rng) {
+  return RandomNormalMatrix(d, 1, rng);
 }
 
 RetrievalOptions WithWeighting(Weighting weighting) {
@@ -115,8 +110,8 @@ RC_GTEST_PROP(Retrieval, TopKNeverExceedsTraceSize, ()) {
     options.k_max = static_cast<std::size_t>(*rc::gen::inRange(1, 40));
     options.k_min = static_cast<std::size_t>(*rc::gen::inRange(0, 40)) % (options.k_max + 1);
   }
-  const RetrievalResult r =
-      Retrieve(RandomVector(3, rng), RandomMatrix(m, 3, rng), RandomMatrix(m, 2, rng), options);
+  const RetrievalResult r = Retrieve(RetrievalRandomVector(3, rng), RandomNormalMatrix(m, 3, rng),
+                                     RandomNormalMatrix(m, 2, rng), options);
   RC_ASSERT(r.indices.size() == NeighbourCount(static_cast<std::size_t>(m), options));
   RC_ASSERT(r.indices.size() <= static_cast<std::size_t>(m));
   RC_ASSERT(m == 0 || !r.indices.empty());
@@ -129,12 +124,12 @@ RC_GTEST_PROP(Retrieval, TopKNeverExceedsTraceSize, ()) {
 
 TEST(Retrieval, NeighboursAreTheHighestScores) {
   Rng rng(21);
-  const Eigen::MatrixXd keys = RandomMatrix(40, 3, rng);
-  const Eigen::MatrixXd values = RandomMatrix(40, 2, rng);
+  const Eigen::MatrixXd keys = RandomNormalMatrix(40, 3, rng);
+  const Eigen::MatrixXd values = RandomNormalMatrix(40, 2, rng);
   RetrievalOptions options;
   options.k = 7;
   for (int trial = 0; trial < 20; ++trial) {
-    const Eigen::VectorXd query = RandomVector(3, rng);
+    const Eigen::VectorXd query = RetrievalRandomVector(3, rng);
     const Eigen::VectorXd kappa = SimilarityScores(query, keys, options.similarity);
     const RetrievalResult r = Retrieve(query, keys, values, options);
     ASSERT_EQ(r.indices.size(), 7u);
@@ -158,11 +153,11 @@ TEST(Retrieval, NeighboursAreTheHighestScores) {
 TEST(Retrieval, TiesBrokenByLowerIndex) {
   // Rows 1, 3, 4 and 6 are the same state: equal scores, which the lower index wins.
   Rng rng(22);
-  Eigen::MatrixXd keys = 5.0 * RandomMatrix(8, 2, rng);
+  Eigen::MatrixXd keys = 5.0 * RandomNormalMatrix(8, 2, rng);
   const Eigen::Vector2d query(0.3, -0.2);
   const Eigen::Vector2d near = query + Eigen::Vector2d(1e-3, 0.0);
   for (Eigen::Index i : {6, 4, 3, 1}) keys.row(i) = near.transpose();
-  const Eigen::MatrixXd values = RandomMatrix(8, 1, rng);
+  const Eigen::MatrixXd values = RandomNormalMatrix(8, 1, rng);
   for (Weighting weighting : kAllWeightings) {
     RetrievalOptions options = WithWeighting(weighting);
     options.k = 3;
@@ -197,8 +192,9 @@ RC_GTEST_PROP(Retrieval, IndicesOrderedByScoreThenIndex, ()) {
 
 TEST(Retrieval, RetrieveIsDeterministic) {
   Rng rng(23);
-  const Eigen::MatrixXd keys = RandomMatrix(50, 4, rng), values = RandomMatrix(50, 3, rng);
-  const Eigen::VectorXd query = RandomVector(4, rng);
+  const Eigen::MatrixXd keys = RandomNormalMatrix(50, 4, rng),
+                        values = RandomNormalMatrix(50, 3, rng);
+  const Eigen::VectorXd query = RetrievalRandomVector(4, rng);
   for (Weighting weighting : kAllWeightings) {
     RetrievalOptions options = WithWeighting(weighting);
     options.k_max = 10;
@@ -248,7 +244,7 @@ TEST(Retrieval, SoftmaxMatchesEq58) {
   for (double tau : {0.1, 1.0, 7.0}) {
     RetrievalOptions options;
     options.temperature = tau;
-    const Eigen::VectorXd scores = RandomVector(9, rng);
+    const Eigen::VectorXd scores = RetrievalRandomVector(9, rng);
     const Eigen::VectorXd w = NeighbourWeights(scores, Eigen::VectorXd(), options);
     for (Eigen::Index i = 0; i < 9; ++i)
       EXPECT_NEAR(std::log(w(i) / w(0)), (scores(i) - scores(0)) / tau, 1e-12);
@@ -259,7 +255,7 @@ TEST(Retrieval, SoftmaxInvariantToScoreShift) {
   Rng rng(25);
   for (Weighting weighting : {Weighting::kSoftmax, Weighting::kExpDistance}) {
     const RetrievalOptions options = WithWeighting(weighting);
-    const Eigen::VectorXd scores = RandomVector(12, rng);
+    const Eigen::VectorXd scores = RetrievalRandomVector(12, rng);
     const Eigen::VectorXd w = NeighbourWeights(scores, Eigen::VectorXd(), options);
     for (double c : {-1e3, -2.5, 3.0, 1e3}) {
       const Eigen::VectorXd shifted = (scores.array() + c).matrix();
@@ -278,7 +274,7 @@ TEST(Retrieval, ExpDistanceEqualsSoftmaxOnSimilarity) {
     RetrievalOptions soft = WithWeighting(Weighting::kSoftmax);
     RetrievalOptions expd = WithWeighting(Weighting::kExpDistance);
     soft.temperature = expd.temperature = tau;
-    const Eigen::VectorXd scores = RandomVector(15, rng);
+    const Eigen::VectorXd scores = RetrievalRandomVector(15, rng);
     EXPECT_LT((NeighbourWeights(scores, Eigen::VectorXd(), soft) -
                NeighbourWeights(scores, Eigen::VectorXd(), expd))
                   .lpNorm<Eigen::Infinity>(),
@@ -396,8 +392,9 @@ TEST(Retrieval, InverseDistanceWeightsFollowEq60) {
   // w_i (‖s − s_i‖ + ε) is the same for every neighbour, and Σ w = 1.
   Rng rng(28);
   const RetrievalOptions options = WithWeighting(Weighting::kInverseDistance);
-  const Eigen::MatrixXd keys = RandomMatrix(10, 3, rng), values = RandomMatrix(10, 2, rng);
-  const Eigen::VectorXd query = RandomVector(3, rng);
+  const Eigen::MatrixXd keys = RandomNormalMatrix(10, 3, rng),
+                        values = RandomNormalMatrix(10, 2, rng);
+  const Eigen::VectorXd query = RetrievalRandomVector(3, rng);
   const RetrievalResult r = Retrieve(query, keys, values, options);
   ASSERT_EQ(r.indices.size(), 10u);
   const double eps = options.similarity.eps;
@@ -427,12 +424,13 @@ TEST(Retrieval, InverseDistanceDuplicateGetsAlmostAllWeight) {
 
 TEST(Retrieval, AggregateIsWeightedSumOfSelectedValues) {
   Rng rng(29);
-  const Eigen::MatrixXd keys = RandomMatrix(30, 4, rng), values = RandomMatrix(30, 3, rng);
+  const Eigen::MatrixXd keys = RandomNormalMatrix(30, 4, rng),
+                        values = RandomNormalMatrix(30, 3, rng);
   for (Weighting weighting : kAllWeightings)
     for (std::size_t k : {0, 1, 6}) {
       RetrievalOptions options = WithWeighting(weighting);
       options.k = k;
-      const RetrievalResult r = Retrieve(RandomVector(4, rng), keys, values, options);
+      const RetrievalResult r = Retrieve(RetrievalRandomVector(4, rng), keys, values, options);
       Eigen::VectorXd expected = Eigen::VectorXd::Zero(3);
       for (std::size_t j = 0; j < r.indices.size(); ++j)
         expected += r.weights(static_cast<Eigen::Index>(j)) *
@@ -450,8 +448,9 @@ RC_GTEST_PROP(Retrieval, AggregateIsConvexCombinationOfValues, ()) {
   RetrievalOptions options = WithWeighting(kAllWeightings[*rc::gen::inRange(0, 4)]);
   options.similarity.kernel = static_cast<SimilarityKernel>(*rc::gen::inRange(0, 4));
   options.k = static_cast<std::size_t>(*rc::gen::inRange(0, m + 1));
-  const Eigen::MatrixXd keys = RandomMatrix(m, 3, rng), values = RandomMatrix(m, 2, rng);
-  const RetrievalResult r = Retrieve(RandomVector(3, rng), keys, values, options);
+  const Eigen::MatrixXd keys = RandomNormalMatrix(m, 3, rng),
+                        values = RandomNormalMatrix(m, 2, rng);
+  const RetrievalResult r = Retrieve(RetrievalRandomVector(3, rng), keys, values, options);
   for (Eigen::Index c = 0; c < 2; ++c) {
     double lo = std::numeric_limits<double>::infinity(), hi = -lo;
     for (std::size_t i : r.indices) {
@@ -462,7 +461,7 @@ RC_GTEST_PROP(Retrieval, AggregateIsConvexCombinationOfValues, ()) {
     RC_ASSERT(r.aggregate(c) <= hi + 1e-12);
   }
   const Eigen::MatrixXd constant = Eigen::RowVector2d(0.7, -3.0).replicate(m, 1);
-  const RetrievalResult rc_const = Retrieve(RandomVector(3, rng), keys, constant, options);
+  const RetrievalResult rc_const = Retrieve(RetrievalRandomVector(3, rng), keys, constant, options);
   // Σ w_i ξ with Σ w_i = 1 up to m ulps: |error| <= m · 2.2e-16 · |ξ| <= 2e-14
   RC_ASSERT(std::abs(rc_const.aggregate(0) - 0.7) <= 1e-13);
   RC_ASSERT(std::abs(rc_const.aggregate(1) + 3.0) <= 1e-13);
@@ -472,8 +471,9 @@ TEST(Retrieval, TopKRenormalisesFullSoftmax) {
   // Appendix F: restricting eq. 58 to I_k(s) and renormalising = the full weights on I_k(s),
   // divided by their sum.
   Rng rng(30);
-  const Eigen::MatrixXd keys = RandomMatrix(25, 3, rng), values = RandomMatrix(25, 1, rng);
-  const Eigen::VectorXd query = RandomVector(3, rng);
+  const Eigen::MatrixXd keys = RandomNormalMatrix(25, 3, rng),
+                        values = RandomNormalMatrix(25, 1, rng);
+  const Eigen::VectorXd query = RetrievalRandomVector(3, rng);
   RetrievalOptions options;
   options.temperature = 0.3;
   const RetrievalResult all = Retrieve(query, keys, values, options);
@@ -517,11 +517,11 @@ TEST(Retrieval, AttentionKernelRetrieves) {
   Rng rng(31);
   RetrievalOptions options;
   options.similarity.kernel = SimilarityKernel::kAttention;
-  options.similarity.w_query = RandomMatrix(2, 3, rng);
-  options.similarity.w_key = RandomMatrix(2, 3, rng);
+  options.similarity.w_query = RandomNormalMatrix(2, 3, rng);
+  options.similarity.w_key = RandomNormalMatrix(2, 3, rng);
   options.k = 4;
-  const RetrievalResult r =
-      Retrieve(RandomVector(3, rng), RandomMatrix(9, 3, rng), RandomMatrix(9, 2, rng), options);
+  const RetrievalResult r = Retrieve(RetrievalRandomVector(3, rng), RandomNormalMatrix(9, 3, rng),
+                                     RandomNormalMatrix(9, 2, rng), options);
   EXPECT_EQ(r.indices.size(), 4u);
   EXPECT_NEAR(r.weights.sum(), 1.0, 1e-14);
 }

@@ -17,7 +17,7 @@ using ::mnemo::testing::ExpectThrowsNaming;
 using ::mnemo::testing::Vec;
 
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using ::mnemo::testing::kInf;
 
 TEST(SampleDiagGaussian, DrawsRowByRowFromTheNormalStream) {
   const Eigen::VectorXd mean = Vec({1.0, -2.0, 0.5});

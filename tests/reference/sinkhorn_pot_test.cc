@@ -47,7 +47,7 @@ with open(sys.argv[2], "w") as fh:
     fh.write("\n".join(out) + "\n")
 )PY";
 
-struct Instance {
+struct SinkhornPotInstance {
   Eigen::VectorXd a, b;
   Eigen::MatrixXd cost;
   double reg = 0.0;
@@ -85,7 +85,7 @@ class PotRunner {
   }
 
   // Solves every instance with both POT methods in one Python process (importing ot is slow).
-  std::vector<std::vector<PotSolution>> Solve(const std::vector<Instance>& instances) {
+  std::vector<std::vector<PotSolution>> Solve(const std::vector<SinkhornPotInstance>& instances) {
     const fs::path in = dir_ / "instances.json";
     const fs::path out = dir_ / "plans.txt";
     {
@@ -98,7 +98,7 @@ class PotRunner {
       };
       json << "[";
       for (std::size_t k = 0; k < instances.size(); ++k) {
-        const Instance& inst = instances[k];
+        const SinkhornPotInstance& inst = instances[k];
         json << (k ? ",\n" : "") << "{\"a\": ";
         write_array(inst.a);
         json << ", \"b\": ";
@@ -115,7 +115,7 @@ class PotRunner {
     std::vector<std::vector<PotSolution>> solutions;
     if (status != 0) return solutions;
     std::ifstream result(out);
-    for (const Instance& inst : instances) {
+    for (const SinkhornPotInstance& inst : instances) {
       std::vector<PotSolution> both;
       for (int s = 0; s < 2; ++s) {
         PotSolution sol;
@@ -150,11 +150,7 @@ class PotRunner {
   fs::path dir_, script_;
 };
 
-Eigen::VectorXd RandomSimplex(Eigen::Index n, Rng& rng) {
-  Eigen::VectorXd p(n);
-  for (Eigen::Index i = 0; i < n; ++i) p(i) = 0.05 + rng.Uniform01();
-  return p / p.sum();
-}
+using ::mnemo::testing::RandomSimplex;
 
 Eigen::MatrixXd RandomSquaredDistances(Eigen::Index n, Eigen::Index m, Rng& rng) {
   Eigen::MatrixXd x(n, 2), y(m, 2);
@@ -166,7 +162,7 @@ Eigen::MatrixXd RandomSquaredDistances(Eigen::Index n, Eigen::Index m, Rng& rng)
   return c;
 }
 
-SinkhornResult Ours(const Instance& inst, SinkhornDomain domain) {
+SinkhornResult Ours(const SinkhornPotInstance& inst, SinkhornDomain domain) {
   SinkhornOptions options;
   options.epsilon = inst.reg;
   options.domain = domain;
@@ -179,11 +175,11 @@ TEST(SinkhornPot, PlanAndTransportCostMatchPot) {
   PotRunner pot;
   if (const std::string why = pot.Unavailable(); !why.empty()) MNEMO_SKIP_OR_FAIL(why);
   Rng rng(2024);
-  std::vector<Instance> instances;
+  std::vector<SinkhornPotInstance> instances;
   for (Eigen::Index n : {3, 8, 16})
     for (Eigen::Index m : {3, 8, 16})
       for (double eps : {1.0, 0.1, 0.05}) {
-        Instance inst;
+        SinkhornPotInstance inst;
         inst.a = RandomSimplex(n, rng);
         inst.b = RandomSimplex(m, rng);
         inst.cost = RandomSquaredDistances(n, m, rng);
@@ -193,7 +189,7 @@ TEST(SinkhornPot, PlanAndTransportCostMatchPot) {
   const std::vector<std::vector<PotSolution>> ref = pot.Solve(instances);
   ASSERT_EQ(ref.size(), instances.size());
   for (std::size_t k = 0; k < instances.size(); ++k) {
-    const Instance& inst = instances[k];
+    const SinkhornPotInstance& inst = instances[k];
     ASSERT_EQ(ref[k].size(), 2u);
     for (SinkhornDomain domain : {SinkhornDomain::kPlain, SinkhornDomain::kLog}) {
       const SinkhornResult ours = Ours(inst, domain);
@@ -219,9 +215,9 @@ TEST(SinkhornPot, ReferenceInstanceOfTheAnchors) {
   // The live POT run at stopThr = 1e-13 is compared at 1e-12.
   PotRunner pot;
   if (const std::string why = pot.Unavailable(); !why.empty()) MNEMO_SKIP_OR_FAIL(why);
-  std::vector<Instance> instances;
+  std::vector<SinkhornPotInstance> instances;
   for (double reg : {1.0, 0.1, 0.01}) {
-    Instance inst;
+    SinkhornPotInstance inst;
     inst.a = Eigen::Vector2d(0.5, 0.5);
     inst.b = Eigen::Vector2d(0.25, 0.75);
     inst.cost.resize(2, 2);

@@ -24,14 +24,9 @@ namespace {
 using ::mnemo::testing::DoubleInRange;
 
 // Fixed RapidCheck seed unless RC_PARAMS is already set (deep mode locally).
-const bool kRapidCheckSeed = [] { return setenv("RC_PARAMS", "seed=1602", 0) == 0; }();
+const bool kSinkhornRapidCheckSeed = [] { return setenv("RC_PARAMS", "seed=1602", 0) == 0; }();
 
-// A strictly positive probability vector of size n.
-Eigen::VectorXd RandomSimplex(Eigen::Index n, Rng& rng) {
-  Eigen::VectorXd p(n);
-  for (Eigen::Index i = 0; i < n; ++i) p(i) = 0.05 + rng.Uniform01();
-  return p / p.sum();
-}
+using ::mnemo::testing::RandomSimplex;
 
 // Points in [0, 1]^dim, one per row.
 Eigen::MatrixXd RandomPoints(Eigen::Index n, Eigen::Index dim, Rng& rng) {
@@ -49,10 +44,10 @@ Eigen::MatrixXd SquaredDistances(const Eigen::MatrixXd& x, const Eigen::MatrixXd
   return c;
 }
 
-SinkhornOptions Options(double epsilon,
-                        SinkhornDomain domain,
-                        double tol = 1e-12,
-                        int max_iter = 100000) {
+SinkhornOptions SinkhornTestOptions(double epsilon,
+                                    SinkhornDomain domain,
+                                    double tol = 1e-12,
+                                    int max_iter = 100000) {
   SinkhornOptions o;
   o.epsilon = epsilon;
   o.domain = domain;
@@ -70,13 +65,13 @@ void ExpectAllFinite(const SinkhornResult& r) {
   EXPECT_TRUE(std::isfinite(r.marginal_error));
 }
 
-struct Instance {
+struct SinkhornInstance {
   Eigen::VectorXd a, b;
   Eigen::MatrixXd cost;
 };
 
-Instance RandomInstance(Eigen::Index n, Eigen::Index m, Rng& rng) {
-  Instance inst;
+SinkhornInstance RandomInstance(Eigen::Index n, Eigen::Index m, Rng& rng) {
+  SinkhornInstance inst;
   inst.a = RandomSimplex(n, rng);
   inst.b = RandomSimplex(m, rng);
   inst.cost = SquaredDistances(RandomPoints(n, 2, rng), RandomPoints(m, 2, rng));
@@ -90,9 +85,10 @@ TEST_P(SinkhornDomainTest, PlanHasRequestedMarginals) {
   for (int trial = 0; trial < 20; ++trial) {
     const Eigen::Index n = 1 + trial % 7;
     const Eigen::Index m = 1 + (3 * trial) % 9;
-    const Instance inst = RandomInstance(n, m, rng);
+    const SinkhornInstance inst = RandomInstance(n, m, rng);
     for (double eps : {1.0, 0.1, 0.05}) {
-      const SinkhornResult r = Sinkhorn(inst.a, inst.b, inst.cost, Options(eps, GetParam()));
+      const SinkhornResult r =
+          Sinkhorn(inst.a, inst.b, inst.cost, SinkhornTestOptions(eps, GetParam()));
       ASSERT_TRUE(r.converged) << r.message;
       ExpectAllFinite(r);
       EXPECT_GE(r.plan.minCoeff(), 0.0);
@@ -109,9 +105,10 @@ TEST_P(SinkhornDomainTest, PlanIsDiagUKDiagV) {
   // L_ij − L_i0 − L_0j + L_00 vanishes; and the reported potentials reproduce the plan.
   Rng rng(12);
   for (int trial = 0; trial < 10; ++trial) {
-    const Instance inst = RandomInstance(2 + trial % 5, 3 + trial % 4, rng);
+    const SinkhornInstance inst = RandomInstance(2 + trial % 5, 3 + trial % 4, rng);
     const double eps = trial % 2 == 0 ? 0.1 : 0.5;
-    const SinkhornResult r = Sinkhorn(inst.a, inst.b, inst.cost, Options(eps, GetParam()));
+    const SinkhornResult r =
+        Sinkhorn(inst.a, inst.b, inst.cost, SinkhornTestOptions(eps, GetParam()));
     ASSERT_TRUE(r.converged) << r.message;
     const Eigen::MatrixXd l = r.plan.array().log().matrix() + inst.cost / eps;
     for (Eigen::Index i = 0; i < l.rows(); ++i)
@@ -126,9 +123,10 @@ TEST_P(SinkhornDomainTest, PlanIsDiagUKDiagV) {
 
 TEST_P(SinkhornDomainTest, TransportCostAndObjectiveMatchTheirDefinitions) {
   Rng rng(13);
-  const Instance inst = RandomInstance(5, 4, rng);
+  const SinkhornInstance inst = RandomInstance(5, 4, rng);
   const double eps = 0.2;
-  const SinkhornResult r = Sinkhorn(inst.a, inst.b, inst.cost, Options(eps, GetParam()));
+  const SinkhornResult r =
+      Sinkhorn(inst.a, inst.b, inst.cost, SinkhornTestOptions(eps, GetParam()));
   ASSERT_TRUE(r.converged) << r.message;
   double cost = 0.0, neg_entropy = 0.0;
   for (Eigen::Index i = 0; i < 5; ++i)
@@ -145,9 +143,10 @@ TEST_P(SinkhornDomainTest, PlanMinimisesObjectiveAlongFeasibleDirections) {
   // (+δ at (i,j),(k,l); −δ at (i,l),(k,j)) keeps the marginals and must not lower the objective.
   // With the opposite sign of the entropy (eq. 16 read literally) this fails.
   Rng rng(14);
-  const Instance inst = RandomInstance(4, 5, rng);
+  const SinkhornInstance inst = RandomInstance(4, 5, rng);
   const double eps = 0.3;
-  const SinkhornResult r = Sinkhorn(inst.a, inst.b, inst.cost, Options(eps, GetParam(), 1e-14));
+  const SinkhornResult r =
+      Sinkhorn(inst.a, inst.b, inst.cost, SinkhornTestOptions(eps, GetParam(), 1e-14));
   ASSERT_TRUE(r.converged) << r.message;
   auto objective = [&](const Eigen::MatrixXd& p) {
     return (inst.cost.cwiseProduct(p)).sum() + eps * (p.array() * (p.array().log() - 1.0)).sum();
@@ -177,12 +176,12 @@ INSTANTIATE_TEST_SUITE_P(Domains,
 TEST(Sinkhorn, LogAndPlainDomainsAgree) {
   Rng rng(21);
   for (int trial = 0; trial < 20; ++trial) {
-    const Instance inst = RandomInstance(1 + trial % 6, 1 + (5 * trial) % 7, rng);
+    const SinkhornInstance inst = RandomInstance(1 + trial % 6, 1 + (5 * trial) % 7, rng);
     for (double eps : {1.0, 0.1, 0.05}) {
-      const SinkhornResult plain =
-          Sinkhorn(inst.a, inst.b, inst.cost, Options(eps, SinkhornDomain::kPlain, 1e-13));
-      const SinkhornResult log =
-          Sinkhorn(inst.a, inst.b, inst.cost, Options(eps, SinkhornDomain::kLog, 1e-13));
+      const SinkhornResult plain = Sinkhorn(
+          inst.a, inst.b, inst.cost, SinkhornTestOptions(eps, SinkhornDomain::kPlain, 1e-13));
+      const SinkhornResult log = Sinkhorn(inst.a, inst.b, inst.cost,
+                                          SinkhornTestOptions(eps, SinkhornDomain::kLog, 1e-13));
       ASSERT_TRUE(plain.converged) << plain.message;
       ASSERT_TRUE(log.converged) << log.message;
       EXPECT_LE((plain.plan - log.plan).lpNorm<Eigen::Infinity>(), 1e-12);
@@ -258,7 +257,8 @@ TEST(Sinkhorn, TransportCostApproachesExactOTAsEpsilonShrinks) {
     const double bound = std::min(Entropy(a), Entropy(b));
     double previous_gap = INFINITY;
     for (double eps : {1.0, 0.1, 0.01, 0.001}) {
-      const SinkhornResult r = Sinkhorn(a, b, cost, Options(eps, SinkhornDomain::kLog, 1e-12));
+      const SinkhornResult r =
+          Sinkhorn(a, b, cost, SinkhornTestOptions(eps, SinkhornDomain::kLog, 1e-12));
       ASSERT_TRUE(r.converged) << r.message;
       const double gap = r.transport_cost - exact;
       EXPECT_GE(gap, -1e-11) << "eps " << eps;
@@ -275,7 +275,8 @@ TEST(Sinkhorn, TransportCostApproachesExactOTAsEpsilonShrinks) {
     // Near-tied assignments make Sinkhorn slow below ε ≈ 0.03 here (10⁶ sweeps do not reach
     // 1e-12), so this part stops at 0.05; the 1-D part above goes to 1e-3.
     for (double eps : {0.2, 0.1, 0.05}) {
-      const SinkhornResult r = Sinkhorn(u, u, cost, Options(eps, SinkhornDomain::kLog, 1e-12));
+      const SinkhornResult r =
+          Sinkhorn(u, u, cost, SinkhornTestOptions(eps, SinkhornDomain::kLog, 1e-12));
       ASSERT_TRUE(r.converged) << r.message;
       EXPECT_GE(r.transport_cost - exact, -1e-11);
       EXPECT_LE(r.transport_cost - exact, eps * Entropy(u) + 1e-11);
@@ -285,9 +286,10 @@ TEST(Sinkhorn, TransportCostApproachesExactOTAsEpsilonShrinks) {
 
 TEST(Sinkhorn, IterationCapReportsNotConverged) {
   Rng rng(41);
-  const Instance inst = RandomInstance(6, 5, rng);
+  const SinkhornInstance inst = RandomInstance(6, 5, rng);
   for (SinkhornDomain domain : {SinkhornDomain::kPlain, SinkhornDomain::kLog}) {
-    const SinkhornResult r = Sinkhorn(inst.a, inst.b, inst.cost, Options(0.05, domain, 1e-15, 2));
+    const SinkhornResult r =
+        Sinkhorn(inst.a, inst.b, inst.cost, SinkhornTestOptions(0.05, domain, 1e-15, 2));
     EXPECT_FALSE(r.converged);
     EXPECT_EQ(r.iterations, 2);
     EXPECT_GT(r.marginal_error, 1e-15);
@@ -300,27 +302,27 @@ TEST(Sinkhorn, IterationCapReportsNotConverged) {
 
 TEST(Sinkhorn, PlainDomainUnderflowIsReported) {
   Rng rng(51);
-  Instance inst = RandomInstance(4, 4, rng);
+  SinkhornInstance inst = RandomInstance(4, 4, rng);
   inst.cost.array() += 1.0;  // every C_ij ≥ 1, so K = exp(−C/ε) = 0 for ε = 1e-3
   const SinkhornResult plain =
-      Sinkhorn(inst.a, inst.b, inst.cost, Options(1e-3, SinkhornDomain::kPlain));
+      Sinkhorn(inst.a, inst.b, inst.cost, SinkhornTestOptions(1e-3, SinkhornDomain::kPlain));
   EXPECT_FALSE(plain.converged);
   EXPECT_NE(plain.message.find("underflow"), std::string::npos) << plain.message;
   EXPECT_NE(plain.message.find("log domain"), std::string::npos) << plain.message;
   ExpectAllFinite(plain);
 
   // Underflow after some successful sweeps: the last finite iterate is returned.
-  Instance mild = RandomInstance(6, 6, rng);
+  SinkhornInstance mild = RandomInstance(6, 6, rng);
   mild.cost *= 20.0;
   const SinkhornResult late =
-      Sinkhorn(mild.a, mild.b, mild.cost, Options(5e-3, SinkhornDomain::kPlain));
+      Sinkhorn(mild.a, mild.b, mild.cost, SinkhornTestOptions(5e-3, SinkhornDomain::kPlain));
   if (!late.converged) {
     EXPECT_NE(late.message.find("log domain"), std::string::npos) << late.message;
   }
   ExpectAllFinite(late);
 
   const SinkhornResult log =
-      Sinkhorn(inst.a, inst.b, inst.cost, Options(1e-3, SinkhornDomain::kLog));
+      Sinkhorn(inst.a, inst.b, inst.cost, SinkhornTestOptions(1e-3, SinkhornDomain::kLog));
   ASSERT_TRUE(log.converged) << log.message;
   ExpectAllFinite(log);
   EXPECT_LE(log.marginal_error, 1e-12);
@@ -332,14 +334,15 @@ TEST(Sinkhorn, NegativeCostOverflowIsReportedInPlainDomain) {
   const Eigen::VectorXd a = Eigen::Vector2d(0.5, 0.5), b = Eigen::Vector2d(0.3, 0.7);
   Eigen::MatrixXd cost(2, 2);
   cost << -10.0, -9.0, -9.5, -10.0;
-  const SinkhornResult plain = Sinkhorn(a, b, cost, Options(0.01, SinkhornDomain::kPlain));
+  const SinkhornResult plain =
+      Sinkhorn(a, b, cost, SinkhornTestOptions(0.01, SinkhornDomain::kPlain));
   EXPECT_FALSE(plain.converged);
   EXPECT_NE(plain.message.find("log domain"), std::string::npos) << plain.message;
   ExpectAllFinite(plain);
-  const SinkhornResult log = Sinkhorn(a, b, cost, Options(0.01, SinkhornDomain::kLog));
+  const SinkhornResult log = Sinkhorn(a, b, cost, SinkhornTestOptions(0.01, SinkhornDomain::kLog));
   ASSERT_TRUE(log.converged) << log.message;
-  const SinkhornResult shifted =
-      Sinkhorn(a, b, (cost.array() + 10.0).matrix(), Options(0.01, SinkhornDomain::kPlain));
+  const SinkhornResult shifted = Sinkhorn(a, b, (cost.array() + 10.0).matrix(),
+                                          SinkhornTestOptions(0.01, SinkhornDomain::kPlain));
   ASSERT_TRUE(shifted.converged) << shifted.message;
   EXPECT_LE((log.plan - shifted.plan).lpNorm<Eigen::Infinity>(), 1e-12);
 }
@@ -350,7 +353,7 @@ TEST(Sinkhorn, LogDomainPlanOverflowIsReported) {
   const Eigen::VectorXd a = Eigen::VectorXd::Ones(1), b = Eigen::Vector2d(0.5, 0.5);
   Eigen::MatrixXd cost(1, 2);
   cost << -743498570310.8352, 801575730181.4777;
-  const SinkhornResult log = Sinkhorn(a, b, cost, Options(1e-8, SinkhornDomain::kLog));
+  const SinkhornResult log = Sinkhorn(a, b, cost, SinkhornTestOptions(1e-8, SinkhornDomain::kLog));
   EXPECT_FALSE(log.converged);
   EXPECT_NE(log.message.find("log-domain overflow"), std::string::npos) << log.message;
   ExpectAllFinite(log);
@@ -358,14 +361,14 @@ TEST(Sinkhorn, LogDomainPlanOverflowIsReported) {
 
 TEST(Sinkhorn, ZeroMarginalEntriesGiveZeroRows) {
   Rng rng(61);
-  Instance inst = RandomInstance(5, 6, rng);
+  SinkhornInstance inst = RandomInstance(5, 6, rng);
   inst.a(1) = 0.0;
   inst.a(4) = 0.0;
   inst.a /= inst.a.sum();
   inst.b(0) = 0.0;
   inst.b /= inst.b.sum();
   for (SinkhornDomain domain : {SinkhornDomain::kPlain, SinkhornDomain::kLog}) {
-    const SinkhornResult r = Sinkhorn(inst.a, inst.b, inst.cost, Options(0.1, domain));
+    const SinkhornResult r = Sinkhorn(inst.a, inst.b, inst.cost, SinkhornTestOptions(0.1, domain));
     ASSERT_TRUE(r.converged) << r.message;
     ExpectAllFinite(r);
     EXPECT_EQ(r.plan.row(1).cwiseAbs().maxCoeff(), 0.0);
@@ -379,7 +382,7 @@ TEST(Sinkhorn, ZeroMarginalEntriesGiveZeroRows) {
   // Point masses: the only coupling is a bᵀ-shaped single row.
   const Eigen::VectorXd delta = Eigen::Vector3d(0.0, 1.0, 0.0);
   const SinkhornResult r =
-      Sinkhorn(delta, inst.b, inst.cost.topRows(3), Options(0.1, SinkhornDomain::kLog));
+      Sinkhorn(delta, inst.b, inst.cost.topRows(3), SinkhornTestOptions(0.1, SinkhornDomain::kLog));
   ASSERT_TRUE(r.converged) << r.message;
   EXPECT_LE((r.plan.row(1).transpose() - inst.b).lpNorm<Eigen::Infinity>(), 1e-15);
 }
@@ -441,11 +444,7 @@ TEST(Sinkhorn, DomainNamesRoundTrip) {
 
 // ---- RapidCheck laws -------------------------------------------------------------------------
 
-Eigen::VectorXd DrawSimplex(int n) {
-  const auto w = *rc::gen::container<std::vector<double>>(n, DoubleInRange(0.01, 1.0));
-  Eigen::VectorXd p = Eigen::Map<const Eigen::VectorXd>(w.data(), n);
-  return p / p.sum();
-}
+using ::mnemo::testing::DrawSimplex;
 
 Eigen::MatrixXd DrawCost(int n, int m) {
   const auto w = *rc::gen::container<std::vector<double>>(n * m, DoubleInRange(0.0, 2.0));
@@ -464,8 +463,10 @@ RC_GTEST_PROP(SinkhornLaws, PlanIsInvariantToRowAndColumnCostShifts, ()) {
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < m; ++j) shifted(i, j) += alpha[i] + beta[j];
   const double eps = *DoubleInRange(0.25, 2.0);  // cycle costs ≤ 4: well-conditioned iteration
-  const SinkhornResult r0 = Sinkhorn(a, b, cost, Options(eps, SinkhornDomain::kLog, 1e-13));
-  const SinkhornResult r1 = Sinkhorn(a, b, shifted, Options(eps, SinkhornDomain::kLog, 1e-13));
+  const SinkhornResult r0 =
+      Sinkhorn(a, b, cost, SinkhornTestOptions(eps, SinkhornDomain::kLog, 1e-13));
+  const SinkhornResult r1 =
+      Sinkhorn(a, b, shifted, SinkhornTestOptions(eps, SinkhornDomain::kLog, 1e-13));
   RC_ASSERT(r0.converged);
   RC_ASSERT(r1.converged);
   RC_ASSERT((r0.plan - r1.plan).lpNorm<Eigen::Infinity>() <= 1e-11);
@@ -478,8 +479,9 @@ RC_GTEST_PROP(SinkhornLaws, SwappingMarginalsTransposesThePlan, ()) {
   const Eigen::MatrixXd cost = DrawCost(n, m);
   const double eps = *DoubleInRange(0.25, 2.0);
   const auto domain = *rc::gen::element(SinkhornDomain::kLog, SinkhornDomain::kPlain);
-  const SinkhornResult r = Sinkhorn(a, b, cost, Options(eps, domain, 1e-13));
-  const SinkhornResult rt = Sinkhorn(b, a, cost.transpose(), Options(eps, domain, 1e-13));
+  const SinkhornResult r = Sinkhorn(a, b, cost, SinkhornTestOptions(eps, domain, 1e-13));
+  const SinkhornResult rt =
+      Sinkhorn(b, a, cost.transpose(), SinkhornTestOptions(eps, domain, 1e-13));
   RC_ASSERT(r.converged);
   RC_ASSERT(rt.converged);
   RC_ASSERT((r.plan - rt.plan.transpose()).lpNorm<Eigen::Infinity>() <= 1e-11);
@@ -493,7 +495,7 @@ RC_GTEST_PROP(SinkhornLaws, MarginalsHoldAfterConvergence, ()) {
   const Eigen::MatrixXd cost = DrawCost(n, m);
   const double eps = *DoubleInRange(0.25, 2.0);
   const auto domain = *rc::gen::element(SinkhornDomain::kLog, SinkhornDomain::kPlain);
-  const SinkhornResult r = Sinkhorn(a, b, cost, Options(eps, domain, 1e-12));
+  const SinkhornResult r = Sinkhorn(a, b, cost, SinkhornTestOptions(eps, domain, 1e-12));
   RC_ASSERT(r.converged);
   RC_ASSERT(r.plan.minCoeff() >= 0.0);
   RC_ASSERT((r.plan.rowwise().sum() - a).lpNorm<1>() +

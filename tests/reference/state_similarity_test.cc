@@ -21,25 +21,20 @@ namespace {
 using ::mnemo::testing::ExpectThrowsNaming;
 
 // RapidCheck runs with a fixed seed unless RC_PARAMS is already set (scripts/test.sh sets one).
-[[maybe_unused]] const bool kRapidCheckSeeded =
+[[maybe_unused]] const bool kStateSimilarityRapidCheckSeeded =
     (setenv("RC_PARAMS", "seed=20261213 max_success=100", 0), true);
 
 const std::vector<SimilarityKernel> kAllKernels = {
     SimilarityKernel::kMixed, SimilarityKernel::kCosine, SimilarityKernel::kEuclidean,
     SimilarityKernel::kInverseDistance, SimilarityKernel::kAttention};
 
-Eigen::VectorXd RandomVector(Eigen::Index d, Rng& rng) {
+Eigen::VectorXd StateSimilarityRandomVector(Eigen::Index d, Rng& rng) {
   Eigen::VectorXd x(d);
   for (Eigen::Index j = 0; j < d; ++j) x(j) = rng.Normal();
   return x;
 }
 
-Eigen::MatrixXd RandomMatrix(Eigen::Index rows, Eigen::Index cols, Rng& rng) {
-  Eigen::MatrixXd x(rows, cols);
-  for (Eigen::Index j = 0; j < cols; ++j)
-    for (Eigen::Index i = 0; i < rows; ++i) x(i, j) = rng.Normal();
-  return x;
-}
+using ::mnemo::testing::RandomNormalMatrix;
 
 // Options for `kernel`; attention gets fixed projections W_q, W_k ∈ R^{3×d_s}.
 SimilarityOptions OptionsFor(SimilarityKernel kernel, Eigen::Index d_s, std::uint64_t seed = 5) {
@@ -47,8 +42,8 @@ SimilarityOptions OptionsFor(SimilarityKernel kernel, Eigen::Index d_s, std::uin
   options.kernel = kernel;
   if (kernel == SimilarityKernel::kAttention) {
     Rng rng(seed);
-    options.w_query = RandomMatrix(3, d_s, rng);
-    options.w_key = RandomMatrix(3, d_s, rng);
+    options.w_query = RandomNormalMatrix(3, d_s, rng);
+    options.w_key = RandomNormalMatrix(3, d_s, rng);
   }
   return options;
 }
@@ -105,7 +100,8 @@ TEST(StateSimilarity, MixedKernelAtAlphaOneIsCosine) {
   mixed.alpha = 1.0;
   const SimilarityOptions cosine = OptionsFor(SimilarityKernel::kCosine, 4);
   for (int trial = 0; trial < 50; ++trial) {
-    const Eigen::VectorXd s = RandomVector(4, rng), s_i = RandomVector(4, rng);
+    const Eigen::VectorXd s = StateSimilarityRandomVector(4, rng),
+                          s_i = StateSimilarityRandomVector(4, rng);
     EXPECT_DOUBLE_EQ(Similarity(s, s_i, mixed), Similarity(s, s_i, cosine));
   }
 }
@@ -125,7 +121,8 @@ TEST(StateSimilarity, SymmetricKernelsAreSymmetric) {
         SimilarityKernel::kInverseDistance}) {
     const SimilarityOptions options = OptionsFor(kernel, 5);
     for (int trial = 0; trial < 50; ++trial) {
-      const Eigen::VectorXd s = RandomVector(5, rng), s_i = RandomVector(5, rng);
+      const Eigen::VectorXd s = StateSimilarityRandomVector(5, rng),
+                            s_i = StateSimilarityRandomVector(5, rng);
       EXPECT_EQ(Similarity(s, s_i, options), Similarity(s_i, s, options)) << ToString(kernel);
     }
   }
@@ -136,7 +133,8 @@ TEST(StateSimilarity, AttentionIsSymmetricWhenProjectionsAreEqual) {
   SimilarityOptions options = OptionsFor(SimilarityKernel::kAttention, 5);
   options.w_key = options.w_query;
   for (int trial = 0; trial < 50; ++trial) {
-    const Eigen::VectorXd s = RandomVector(5, rng), s_i = RandomVector(5, rng);
+    const Eigen::VectorXd s = StateSimilarityRandomVector(5, rng),
+                          s_i = StateSimilarityRandomVector(5, rng);
     EXPECT_NEAR(Similarity(s, s_i, options), Similarity(s_i, s, options), 1e-12);
   }
 }
@@ -161,7 +159,8 @@ TEST(StateSimilarity, AttentionIsScaledInnerProductOfProjections) {
   options.w_query = Eigen::MatrixXd::Identity(d, d);
   options.w_key = Eigen::MatrixXd::Identity(d, d);
   for (int trial = 0; trial < 20; ++trial) {
-    const Eigen::VectorXd s = RandomVector(d, rng), s_i = RandomVector(d, rng);
+    const Eigen::VectorXd s = StateSimilarityRandomVector(d, rng),
+                          s_i = StateSimilarityRandomVector(d, rng);
     EXPECT_NEAR(Similarity(s, s_i, options), s.dot(s_i) / 2.0, 1e-14);
     EXPECT_NEAR(Similarity(-2.5 * s, s_i, options), -2.5 * Similarity(s, s_i, options), 1e-13);
   }
@@ -170,7 +169,7 @@ TEST(StateSimilarity, AttentionIsScaledInnerProductOfProjections) {
 TEST(StateSimilarity, ZeroVectorsGiveFiniteScores) {
   Rng rng(6);
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(3);
-  const Eigen::VectorXd x = RandomVector(3, rng);
+  const Eigen::VectorXd x = StateSimilarityRandomVector(3, rng);
   for (SimilarityKernel kernel : kAllKernels) {
     const SimilarityOptions options = OptionsFor(kernel, 3);
     for (const auto& [a, b] : std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>>{
@@ -203,7 +202,8 @@ TEST(StateSimilarity, DuplicateIsMostSimilar) {
         SimilarityKernel::kInverseDistance}) {
     const SimilarityOptions options = OptionsFor(kernel, 4);
     for (int trial = 0; trial < 50; ++trial) {
-      const Eigen::VectorXd s = RandomVector(4, rng), s_i = RandomVector(4, rng);
+      const Eigen::VectorXd s = StateSimilarityRandomVector(4, rng),
+                            s_i = StateSimilarityRandomVector(4, rng);
       EXPECT_GE(Similarity(s, s, options), Similarity(s, s_i, options)) << ToString(kernel);
     }
   }
@@ -214,7 +214,7 @@ TEST(StateSimilarity, CosineOfSelfIsOneUpToEps) {
   Rng rng(8);
   const SimilarityOptions options = OptionsFor(SimilarityKernel::kCosine, 6);
   for (int trial = 0; trial < 20; ++trial) {
-    const Eigen::VectorXd s = 1e-3 * RandomVector(6, rng);
+    const Eigen::VectorXd s = 1e-3 * StateSimilarityRandomVector(6, rng);
     const double expected = 1.0 - options.eps / (s.squaredNorm() + options.eps);
     EXPECT_NEAR(Similarity(s, s, options), expected, 1e-14);
     EXPECT_LT(Similarity(s, s, options), 1.0);
@@ -228,7 +228,8 @@ TEST(StateSimilarity, CosineInvariantToPositiveScaling) {
   SimilarityOptions options = OptionsFor(SimilarityKernel::kCosine, 5);
   options.eps = 1e-300;
   for (int trial = 0; trial < 50; ++trial) {
-    const Eigen::VectorXd s = RandomVector(5, rng), s_i = RandomVector(5, rng);
+    const Eigen::VectorXd s = StateSimilarityRandomVector(5, rng),
+                          s_i = StateSimilarityRandomVector(5, rng);
     const double c = std::exp(3.0 * rng.Normal());
     EXPECT_NEAR(Similarity(c * s, s_i, options), Similarity(s, s_i, options), 1e-14);
     EXPECT_NEAR(Similarity(s, c * s_i, options), Similarity(s, s_i, options), 1e-14);
@@ -241,7 +242,8 @@ TEST(StateSimilarity, MixedKernelInvariantToJointScaling) {
   SimilarityOptions options;
   options.eps = 1e-300;
   for (int trial = 0; trial < 50; ++trial) {
-    const Eigen::VectorXd s = RandomVector(5, rng), s_i = RandomVector(5, rng);
+    const Eigen::VectorXd s = StateSimilarityRandomVector(5, rng),
+                          s_i = StateSimilarityRandomVector(5, rng);
     const double c = std::exp(3.0 * rng.Normal());
     EXPECT_NEAR(Similarity(c * s, c * s_i, options), Similarity(s, s_i, options), 1e-14);
   }
@@ -251,8 +253,9 @@ TEST(StateSimilarity, EuclideanIsNegativeSquaredDistanceAndTranslationInvariant)
   Rng rng(11);
   const SimilarityOptions options = OptionsFor(SimilarityKernel::kEuclidean, 3);
   for (int trial = 0; trial < 20; ++trial) {
-    const Eigen::VectorXd s = RandomVector(3, rng), delta = RandomVector(3, rng),
-                          t = RandomVector(3, rng);
+    const Eigen::VectorXd s = StateSimilarityRandomVector(3, rng),
+                          delta = StateSimilarityRandomVector(3, rng),
+                          t = StateSimilarityRandomVector(3, rng);
     EXPECT_NEAR(Similarity(s, s + delta, options), -delta.squaredNorm(), 1e-13);
     EXPECT_NEAR(Similarity(s + t, s + delta + t, options), Similarity(s, s + delta, options),
                 1e-13);
@@ -273,8 +276,8 @@ TEST(StateSimilarity, InverseDistanceDecreasesWithDistance) {
 
 TEST(StateSimilarity, ScoresAgreeWithPairwiseSimilarity) {
   Rng rng(12);
-  const Eigen::VectorXd query = RandomVector(4, rng);
-  const Eigen::MatrixXd keys = RandomMatrix(7, 4, rng);
+  const Eigen::VectorXd query = StateSimilarityRandomVector(4, rng);
+  const Eigen::MatrixXd keys = RandomNormalMatrix(7, 4, rng);
   for (SimilarityKernel kernel : kAllKernels) {
     const SimilarityOptions options = OptionsFor(kernel, 4);
     const Eigen::VectorXd scores = SimilarityScores(query, keys, options);

@@ -4,14 +4,18 @@
 #pragma once
 
 #include <gtest/gtest.h>
+#include <rapidcheck.h>
 
 #include <Eigen/Core>
 #include <cstdlib>
 #include <functional>
 #include <initializer_list>
+#include <limits>
 #include <string>
+#include <vector>
 
 #include "core/errors.h"
+#include "core/rng.h"
 #include "properties/generators.h"
 
 namespace mnemo::testing {
@@ -30,6 +34,38 @@ inline Eigen::VectorXd Vec(std::initializer_list<double> xs) {
 inline Eigen::VectorXd DrawVector(int n, double lo, double hi) {
   Eigen::VectorXd v(n);
   for (int i = 0; i < n; ++i) v[i] = *DoubleInRange(lo, hi);
+  return v;
+}
+
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// n weights drawn inside a RapidCheck property, each uniform on [0.01, 1], normalised to sum 1.
+// (One container draw, so that it draws and shrinks as one value.)
+inline Eigen::VectorXd DrawSimplex(int n) {
+  const auto w = *rc::gen::container<std::vector<double>>(n, DoubleInRange(0.01, 1.0));
+  Eigen::VectorXd p = Eigen::Map<const Eigen::VectorXd>(w.data(), n);
+  return p / p.sum();
+}
+
+// n weights 0.05 + U[0, 1) from rng, normalised to sum 1.
+inline Eigen::VectorXd RandomSimplex(Eigen::Index n, Rng& rng) {
+  Eigen::VectorXd p(n);
+  for (Eigen::Index i = 0; i < n; ++i) p(i) = 0.05 + rng.Uniform01();
+  return p / p.sum();
+}
+
+// rows × cols entries N(0, 1) from rng, drawn column by column.
+inline Eigen::MatrixXd RandomNormalMatrix(Eigen::Index rows, Eigen::Index cols, Rng& rng) {
+  Eigen::MatrixXd x(rows, cols);
+  for (Eigen::Index j = 0; j < cols; ++j)
+    for (Eigen::Index i = 0; i < rows; ++i) x(i, j) = rng.Normal();
+  return x;
+}
+
+// n entries scale · N(0, 1) from rng.
+inline Eigen::VectorXd RandomNormalVector(Eigen::Index n, double scale, Rng& rng) {
+  Eigen::VectorXd v(n);
+  for (Eigen::Index i = 0; i < n; ++i) v(i) = scale * rng.Normal();
   return v;
 }
 

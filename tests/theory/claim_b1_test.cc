@@ -7,23 +7,14 @@
 #include <filesystem>
 #include <string>
 
+#include "tests/support/claim_testing.h"
 #include "theory/audit.h"
 
 namespace mnemo::theory {
 namespace {
 
-ClaimReport RunB1() {
-  const AuditRun run = RunAudit(AuditContext{}, {"B.1"});
-  EXPECT_TRUE(run.failures.empty());
-  EXPECT_EQ(run.reports.size(), 1u);
-  return run.reports.at(0);
-}
-
-const std::filesystem::path kRepoRoot =
-    std::filesystem::path(__FILE__).parent_path().parent_path().parent_path();
-
 TEST(ClaimB1, EqualityReadingHoldsBoundsReadingFailsCorrectionHolds) {
-  const ClaimReport r = RunB1();
+  const ClaimReport r = testing::RunSingleClaim("B.1");
   EXPECT_EQ(r.id, "B.1");
   ASSERT_EQ(r.readings.size(), 3u);
   EXPECT_EQ(r.readings[0].verdict, Verdict::kHolds);    // R1: equalities
@@ -32,12 +23,13 @@ TEST(ClaimB1, EqualityReadingHoldsBoundsReadingFailsCorrectionHolds) {
   EXPECT_EQ(r.readings[2].verdict, Verdict::kHolds);  // corrected statement
   EXPECT_EQ(r.verdict, Verdict::kHoldsWithCorrection);
   EXPECT_FALSE(r.corrected_statement.empty());
-  for (const std::string& path : r.tests) EXPECT_TRUE(std::filesystem::exists(kRepoRoot / path));
+  for (const std::string& path : r.tests)
+    EXPECT_TRUE(std::filesystem::exists(testing::RepoRoot() / path));
 }
 
 // Var((1 − β)ĝ + βḡ)/Var ĝ from the witness's numbers, in long double.
 TEST(ClaimB1, WitnessViolatesStatementFromJsonAlone) {
-  const ClaimReport r = RunB1();
+  const ClaimReport r = testing::RunSingleClaim("B.1");
   ASSERT_TRUE(r.counterexample.has_value());
   const nlohmann::json& v = r.counterexample->values;
   const long double beta = v["beta_mix"].get<double>(), rho = v["rho_corr"].get<double>();
@@ -63,7 +55,8 @@ TEST(ClaimB1, WitnessViolatesStatementFromJsonAlone) {
 }
 
 TEST(ClaimB1, SameSeedSameLedger) {
-  EXPECT_EQ(RunB1().ToJson().dump(), RunB1().ToJson().dump());
+  EXPECT_EQ(testing::RunSingleClaim("B.1").ToJson().dump(),
+            testing::RunSingleClaim("B.1").ToJson().dump());
 }
 
 }  // namespace

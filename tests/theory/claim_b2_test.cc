@@ -7,20 +7,11 @@
 #include <filesystem>
 #include <string>
 
+#include "tests/support/claim_testing.h"
 #include "theory/audit.h"
 
 namespace mnemo::theory {
 namespace {
-
-ClaimReport RunB2() {
-  const AuditRun run = RunAudit(AuditContext{}, {"B.2"});
-  EXPECT_TRUE(run.failures.empty());
-  EXPECT_EQ(run.reports.size(), 1u);
-  return run.reports.at(0);
-}
-
-const std::filesystem::path kRepoRoot =
-    std::filesystem::path(__FILE__).parent_path().parent_path().parent_path();
 
 struct Common {
   long double beta, sk, rho, sigma2, mean_sq, chi;
@@ -44,7 +35,7 @@ Common CommonPart(const nlohmann::json& v) {
 }
 
 TEST(ClaimB2, EqualityReadingHoldsOthersFailCorrectionHolds) {
-  const ClaimReport r = RunB2();
+  const ClaimReport r = testing::RunSingleClaim("B.2");
   EXPECT_EQ(r.id, "B.2");
   ASSERT_EQ(r.readings.size(), 4u);
   EXPECT_EQ(r.readings[0].verdict, Verdict::kHolds);    // RE
@@ -52,12 +43,13 @@ TEST(ClaimB2, EqualityReadingHoldsOthersFailCorrectionHolds) {
   EXPECT_EQ(r.readings[2].verdict, Verdict::kRefuted);  // RC
   EXPECT_EQ(r.readings[3].verdict, Verdict::kHolds);    // corrected
   EXPECT_EQ(r.verdict, Verdict::kHoldsWithCorrection);
-  for (const std::string& path : r.tests) EXPECT_TRUE(std::filesystem::exists(kRepoRoot / path));
+  for (const std::string& path : r.tests)
+    EXPECT_TRUE(std::filesystem::exists(testing::RepoRoot() / path));
 }
 
 // RV: E‖d‖² = ‖g + βb‖² + (1 − β)²a + β²b_ζ + 2β(1 − β)ρ√(a b_ζ) from the JSON.
 TEST(ClaimB2, VectorBoundsWitnessViolatesFromJsonAlone) {
-  const ClaimReport r = RunB2();
+  const ClaimReport r = testing::RunSingleClaim("B.2");
   ASSERT_TRUE(r.readings[1].counterexample.has_value());
   const Witness& w = *r.readings[1].counterexample;
   const Common c = CommonPart(w.values);
@@ -77,7 +69,7 @@ TEST(ClaimB2, VectorBoundsWitnessViolatesFromJsonAlone) {
 
 // RC: d = 2, std ξ and std ζ from the rational points t, Corr(ξ_j, ζ_j) = ρ, from the JSON.
 TEST(ClaimB2, CoordinatewiseWitnessViolatesFromJsonAlone) {
-  const ClaimReport r = RunB2();
+  const ClaimReport r = testing::RunSingleClaim("B.2");
   ASSERT_TRUE(r.readings[2].counterexample.has_value());
   const Witness& w = *r.readings[2].counterexample;
   const Common c = CommonPart(w.values);
@@ -97,7 +89,8 @@ TEST(ClaimB2, CoordinatewiseWitnessViolatesFromJsonAlone) {
 }
 
 TEST(ClaimB2, SameSeedSameLedger) {
-  EXPECT_EQ(RunB2().ToJson().dump(), RunB2().ToJson().dump());
+  EXPECT_EQ(testing::RunSingleClaim("B.2").ToJson().dump(),
+            testing::RunSingleClaim("B.2").ToJson().dump());
 }
 
 }  // namespace

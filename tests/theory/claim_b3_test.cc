@@ -11,22 +11,13 @@
 #include <string>
 #include <vector>
 
+#include "tests/support/claim_testing.h"
 #include "theory/audit.h"
 
 namespace mnemo::theory {
 namespace {
 
 using LD = long double;
-
-ClaimReport RunB3() {
-  const AuditRun run = RunAudit(AuditContext{}, {"B.3"});
-  EXPECT_TRUE(run.failures.empty());
-  EXPECT_EQ(run.reports.size(), 1u);
-  return run.reports.at(0);
-}
-
-const std::filesystem::path kRepoRoot =
-    std::filesystem::path(__FILE__).parent_path().parent_path().parent_path();
 
 LD Get(const nlohmann::json& v, const char* key) {
   return v[key].get<double>();
@@ -56,7 +47,7 @@ LD NoiseVariance(LD beta, LD s_xi, LD s_zeta, LD rho) {
 }
 
 TEST(ClaimB3, AsWrittenRefutedProofDescentWithEqualitiesHoldsCorrectionHolds) {
-  const ClaimReport r = RunB3();
+  const ClaimReport r = testing::RunSingleClaim("B.3");
   EXPECT_EQ(r.id, "B.3");
   ASSERT_EQ(r.readings.size(), 7u);
   EXPECT_EQ(r.readings[0].verdict, Verdict::kRefuted);  // R1 ascent, J* = sup J
@@ -68,11 +59,12 @@ TEST(ClaimB3, AsWrittenRefutedProofDescentWithEqualitiesHoldsCorrectionHolds) {
   EXPECT_EQ(r.readings[6].verdict, Verdict::kRefuted);  // R5 one-sided (A1)
   EXPECT_EQ(r.verdict, Verdict::kRefuted);
   EXPECT_FALSE(r.corrected_statement.empty());
-  for (const std::string& path : r.tests) EXPECT_TRUE(std::filesystem::exists(kRepoRoot / path));
+  for (const std::string& path : r.tests)
+    EXPECT_TRUE(std::filesystem::exists(testing::RepoRoot() / path));
 }
 
 TEST(ClaimB3, AscentSupWitnessViolatesFromJsonAlone) {
-  const ClaimReport report = RunB3();
+  const ClaimReport report = testing::RunSingleClaim("B.3");
   ASSERT_TRUE(report.readings[0].counterexample.has_value());
   const Witness& w = *report.readings[0].counterexample;
   const nlohmann::json& v = w.values;
@@ -92,7 +84,7 @@ TEST(ClaimB3, AscentSupWitnessViolatesFromJsonAlone) {
 }
 
 TEST(ClaimB3, AscentInfWitnessViolatesFromJsonAlone) {
-  const ClaimReport report = RunB3();
+  const ClaimReport report = testing::RunSingleClaim("B.3");
   ASSERT_TRUE(report.readings[1].counterexample.has_value());
   const Witness& w = *report.readings[1].counterexample;
   const nlohmann::json& v = w.values;
@@ -114,7 +106,7 @@ TEST(ClaimB3, AscentInfWitnessViolatesFromJsonAlone) {
 }
 
 TEST(ClaimB3, DescentBoundsWitnessViolatesFromJsonAlone) {
-  const ClaimReport report = RunB3();
+  const ClaimReport report = testing::RunSingleClaim("B.3");
   ASSERT_TRUE(report.readings[3].counterexample.has_value());
   const Witness& w = *report.readings[3].counterexample;
   const nlohmann::json& v = w.values;
@@ -133,7 +125,7 @@ TEST(ClaimB3, DescentBoundsWitnessViolatesFromJsonAlone) {
 }
 
 TEST(ClaimB3, DescentCoordinatewiseWitnessViolatesFromJsonAlone) {
-  const ClaimReport report = RunB3();
+  const ClaimReport report = testing::RunSingleClaim("B.3");
   ASSERT_TRUE(report.readings[4].counterexample.has_value());
   const Witness& w = *report.readings[4].counterexample;
   const nlohmann::json& v = w.values;
@@ -156,7 +148,7 @@ TEST(ClaimB3, DescentCoordinatewiseWitnessViolatesFromJsonAlone) {
 }
 
 TEST(ClaimB3, OneSidedSmoothnessWitnessViolatesFromJsonAlone) {
-  const ClaimReport report = RunB3();
+  const ClaimReport report = testing::RunSingleClaim("B.3");
   ASSERT_TRUE(report.readings[6].counterexample.has_value());
   const Witness& w = *report.readings[6].counterexample;
   const nlohmann::json& v = w.values;
@@ -174,7 +166,8 @@ TEST(ClaimB3, OneSidedSmoothnessWitnessViolatesFromJsonAlone) {
 }
 
 TEST(ClaimB3, SameSeedSameLedger) {
-  EXPECT_EQ(RunB3().ToJson().dump(), RunB3().ToJson().dump());
+  EXPECT_EQ(testing::RunSingleClaim("B.3").ToJson().dump(),
+            testing::RunSingleClaim("B.3").ToJson().dump());
 }
 
 }  // namespace

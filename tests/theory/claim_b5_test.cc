@@ -6,34 +6,26 @@
 #include <filesystem>
 #include <string>
 
+#include "tests/support/claim_testing.h"
 #include "theory/audit.h"
 
 namespace mnemo::theory {
 namespace {
 
-const std::filesystem::path kRepoRoot =
-    std::filesystem::path(__FILE__).parent_path().parent_path().parent_path();
-
-ClaimReport RunClaim() {
-  const AuditRun run = RunAudit(AuditContext{}, {"B5"});
-  EXPECT_TRUE(run.failures.empty());
-  EXPECT_EQ(run.reports.size(), 1u);
-  return run.reports.at(0);
-}
-
 TEST(ClaimB5, UniformConstantRefutedBoundedMomentsHold) {
-  const ClaimReport r = RunClaim();
+  const ClaimReport r = testing::RunSingleClaim("B5");
   ASSERT_EQ(r.readings.size(), 3u);
   EXPECT_EQ(r.readings[0].verdict, Verdict::kRefuted);  // as displayed
   EXPECT_EQ(r.readings[1].verdict, Verdict::kHolds);    // c_TE = 2σ'_max²
   EXPECT_EQ(r.readings[2].verdict, Verdict::kRefuted);  // first argument's std
   EXPECT_EQ(r.verdict, Verdict::kHoldsWithCorrection);
   EXPECT_FALSE(r.corrected_statement.empty());
-  for (const std::string& path : r.tests) EXPECT_TRUE(std::filesystem::exists(kRepoRoot / path));
+  for (const std::string& path : r.tests)
+    EXPECT_TRUE(std::filesystem::exists(testing::RepoRoot() / path));
 }
 
 TEST(ClaimB5, WitnessViolatesTheCandidateConstantFromJsonAlone) {
-  const ClaimReport r = RunClaim();
+  const ClaimReport r = testing::RunSingleClaim("B5");
   ASSERT_TRUE(r.counterexample.has_value());
   const nlohmann::json& v = r.counterexample->values;
   const double m1 = v["first"]["mean"][0].get<double>(), s1 = v["first"]["std"][0].get<double>();
@@ -49,7 +41,8 @@ TEST(ClaimB5, WitnessViolatesTheCandidateConstantFromJsonAlone) {
 }
 
 TEST(ClaimB5, SameSeedGivesTheSameLedger) {
-  EXPECT_EQ(RunClaim().ToJson().dump(), RunClaim().ToJson().dump());
+  EXPECT_EQ(testing::RunSingleClaim("B5").ToJson().dump(),
+            testing::RunSingleClaim("B5").ToJson().dump());
 }
 
 }  // namespace

@@ -9,22 +9,11 @@
 
 #include "reference/gaussian_prox.h"
 #include "reference/gaussian_w2.h"
+#include "tests/support/claim_testing.h"
 #include "theory/audit.h"
 
 namespace mnemo::theory {
 namespace {
-
-const std::filesystem::path kRepoRoot =
-    std::filesystem::path(__FILE__).parent_path().parent_path().parent_path();
-
-ClaimReport RunClaim(std::uint64_t seed = AuditContext{}.seed) {
-  AuditContext context;
-  context.seed = seed;
-  const AuditRun run = RunAudit(context, {"C.1"});
-  EXPECT_TRUE(run.failures.empty());
-  EXPECT_EQ(run.reports.size(), 1u);
-  return run.reports.at(0);
-}
 
 // Per state (rows of the JSON tables) and coordinate, the prox of ν anchored at π.
 double W2BarOfProxes(const nlohmann::json& v, ProxKL dir) {
@@ -57,7 +46,7 @@ double W2Bar(const nlohmann::json& a, const nlohmann::json& b) {
 }
 
 TEST(ClaimC1, BothKlReadingsRefutedCorrectedModulusHolds) {
-  const ClaimReport r = RunClaim();
+  const ClaimReport r = testing::RunSingleClaim("C.1");
   EXPECT_EQ(r.id, "C.1");
   ASSERT_EQ(r.readings.size(), 5u);
   EXPECT_EQ(r.readings[0].verdict, Verdict::kRefuted);  // reverse KL (App. C)
@@ -67,11 +56,12 @@ TEST(ClaimC1, BothKlReadingsRefutedCorrectedModulusHolds) {
   EXPECT_EQ(r.readings[4].verdict, Verdict::kHolds);    // corrected: ‖J v‖
   EXPECT_EQ(r.verdict, Verdict::kRefuted);
   EXPECT_FALSE(r.corrected_statement.empty());
-  for (const std::string& path : r.tests) EXPECT_TRUE(std::filesystem::exists(kRepoRoot / path));
+  for (const std::string& path : r.tests)
+    EXPECT_TRUE(std::filesystem::exists(testing::RepoRoot() / path));
 }
 
 TEST(ClaimC1, WitnessesViolateTheLemmaFromJsonAlone) {
-  const ClaimReport r = RunClaim();
+  const ClaimReport r = testing::RunSingleClaim("C.1");
   for (int k : {0, 1, 2}) {
     ASSERT_TRUE(r.readings[k].counterexample.has_value()) << k;
     const Witness& w = *r.readings[k].counterexample;
@@ -87,8 +77,9 @@ TEST(ClaimC1, WitnessesViolateTheLemmaFromJsonAlone) {
 }
 
 TEST(ClaimC1, SameSeedGivesTheSameLedger) {
-  EXPECT_EQ(RunClaim().ToJson().dump(), RunClaim().ToJson().dump());
-  EXPECT_EQ(RunClaim(7).verdict, Verdict::kRefuted);
+  EXPECT_EQ(testing::RunSingleClaim("C.1").ToJson().dump(),
+            testing::RunSingleClaim("C.1").ToJson().dump());
+  EXPECT_EQ(testing::RunSingleClaim("C.1", 7).verdict, Verdict::kRefuted);
 }
 
 }  // namespace

@@ -7,27 +7,18 @@
 #include <filesystem>
 #include <string>
 
+#include "tests/support/claim_testing.h"
 #include "theory/audit.h"
 
 namespace mnemo::theory {
 namespace {
-
-const std::filesystem::path kRepoRoot =
-    std::filesystem::path(__FILE__).parent_path().parent_path().parent_path();
-
-ClaimReport RunClaim() {
-  const AuditRun run = RunAudit(AuditContext{}, {"C.2"});
-  EXPECT_TRUE(run.failures.empty());
-  EXPECT_EQ(run.reports.size(), 1u);
-  return run.reports.at(0);
-}
 
 double At(const nlohmann::json& t, const char* field) {
   return t[field][0][0].get<double>();
 }
 
 TEST(ClaimC2, AllReadingsWithTheStatedModulusRefutedCorrectionsHold) {
-  const ClaimReport r = RunClaim();
+  const ClaimReport r = testing::RunSingleClaim("C.2");
   ASSERT_EQ(r.readings.size(), 6u);
   for (int k = 0; k < 4; ++k) {
     EXPECT_EQ(r.readings[k].verdict, Verdict::kRefuted) << r.readings[k].name;
@@ -37,11 +28,12 @@ TEST(ClaimC2, AllReadingsWithTheStatedModulusRefutedCorrectionsHold) {
   EXPECT_EQ(r.readings[5].verdict, Verdict::kHolds);  // convexity of W₂², mixture
   EXPECT_EQ(r.verdict, Verdict::kRefuted);
   EXPECT_FALSE(r.corrected_statement.empty());
-  for (const std::string& path : r.tests) EXPECT_TRUE(std::filesystem::exists(kRepoRoot / path));
+  for (const std::string& path : r.tests)
+    EXPECT_TRUE(std::filesystem::exists(testing::RepoRoot() / path));
 }
 
 TEST(ClaimC2, WitnessesViolateTheLemmaFromJsonAlone) {
-  const ClaimReport r = RunClaim();
+  const ClaimReport r = testing::RunSingleClaim("C.2");
   for (int k = 0; k < 4; ++k) {
     const Witness& w = *r.readings[k].counterexample;
     const nlohmann::json& v = w.values;
@@ -89,7 +81,8 @@ TEST(ClaimC2, WitnessesViolateTheLemmaFromJsonAlone) {
 }
 
 TEST(ClaimC2, SameSeedGivesTheSameLedger) {
-  EXPECT_EQ(RunClaim().ToJson().dump(), RunClaim().ToJson().dump());
+  EXPECT_EQ(testing::RunSingleClaim("C.2").ToJson().dump(),
+            testing::RunSingleClaim("C.2").ToJson().dump());
 }
 
 }  // namespace

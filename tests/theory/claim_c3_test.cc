@@ -5,21 +5,12 @@
 #include <filesystem>
 #include <string>
 
+#include "tests/support/claim_testing.h"
 #include "theory/audit.h"
 #include "theory/tabular_mdp.h"
 
 namespace mnemo::theory {
 namespace {
-
-const std::filesystem::path kRepoRoot =
-    std::filesystem::path(__FILE__).parent_path().parent_path().parent_path();
-
-ClaimReport RunClaim() {
-  const AuditRun run = RunAudit(AuditContext{}, {"C.3"});
-  EXPECT_TRUE(run.failures.empty());
-  EXPECT_EQ(run.reports.size(), 1u);
-  return run.reports.at(0);
-}
 
 Eigen::MatrixXd Matrix(const nlohmann::json& rows) {
   Eigen::MatrixXd x(rows.size(), rows[0].size());
@@ -29,7 +20,7 @@ Eigen::MatrixXd Matrix(const nlohmann::json& rows) {
 }
 
 TEST(ClaimC3, ConclusionHoldsProofStepAndRemarkFourFail) {
-  const ClaimReport r = RunClaim();
+  const ClaimReport r = testing::RunSingleClaim("C.3");
   ASSERT_EQ(r.readings.size(), 7u);
   EXPECT_EQ(r.readings[0].verdict, Verdict::kHolds);     // reverse KL, η_t = (t+1)^-0.7
   EXPECT_EQ(r.readings[1].verdict, Verdict::kHolds);     // forward KL
@@ -40,11 +31,12 @@ TEST(ClaimC3, ConclusionHoldsProofStepAndRemarkFourFail) {
   EXPECT_EQ(r.readings[6].verdict, Verdict::kRefuted);   // remark (iv)
   EXPECT_EQ(r.verdict, Verdict::kHoldsWithCorrection);
   EXPECT_FALSE(r.corrected_statement.empty());
-  for (const std::string& path : r.tests) EXPECT_TRUE(std::filesystem::exists(kRepoRoot / path));
+  for (const std::string& path : r.tests)
+    EXPECT_TRUE(std::filesystem::exists(testing::RepoRoot() / path));
 }
 
 TEST(ClaimC3, RemarkFourWitnessFromJsonAlone) {
-  const ClaimReport r = RunClaim();
+  const ClaimReport r = testing::RunSingleClaim("C.3");
   ASSERT_TRUE(r.counterexample.has_value());
   const nlohmann::json& v = r.counterexample->values;
   TabularMdp mdp;
@@ -64,7 +56,8 @@ TEST(ClaimC3, RemarkFourWitnessFromJsonAlone) {
 }
 
 TEST(ClaimC3, SameSeedGivesTheSameLedger) {
-  EXPECT_EQ(RunClaim().ToJson().dump(), RunClaim().ToJson().dump());
+  EXPECT_EQ(testing::RunSingleClaim("C.3").ToJson().dump(),
+            testing::RunSingleClaim("C.3").ToJson().dump());
 }
 
 }  // namespace

@@ -7,23 +7,14 @@
 #include <string>
 
 #include "reference/gaussian_prox.h"
+#include "tests/support/claim_testing.h"
 #include "theory/audit.h"
 
 namespace mnemo::theory {
 namespace {
 
-const std::filesystem::path kRepoRoot =
-    std::filesystem::path(__FILE__).parent_path().parent_path().parent_path();
-
-ClaimReport RunClaim() {
-  const AuditRun run = RunAudit(AuditContext{}, {"fixed-point"});
-  EXPECT_TRUE(run.failures.empty());
-  EXPECT_EQ(run.reports.size(), 1u);
-  return run.reports.at(0);
-}
-
 TEST(ClaimFixedPoint, OperatorReadingsRefutedConsistentMemoryAndIterationHold) {
-  const ClaimReport r = RunClaim();
+  const ClaimReport r = testing::RunSingleClaim("fixed-point");
   ASSERT_EQ(r.readings.size(), 5u);
   EXPECT_EQ(r.readings[0].verdict, Verdict::kRefuted);  // reverse KL
   EXPECT_EQ(r.readings[1].verdict, Verdict::kRefuted);  // forward KL
@@ -32,11 +23,12 @@ TEST(ClaimFixedPoint, OperatorReadingsRefutedConsistentMemoryAndIterationHold) {
   EXPECT_EQ(r.readings[4].verdict, Verdict::kHolds);    // η_t → 0
   EXPECT_EQ(r.verdict, Verdict::kRefuted);
   EXPECT_FALSE(r.corrected_statement.empty());
-  for (const std::string& path : r.tests) EXPECT_TRUE(std::filesystem::exists(kRepoRoot / path));
+  for (const std::string& path : r.tests)
+    EXPECT_TRUE(std::filesystem::exists(testing::RepoRoot() / path));
 }
 
 TEST(ClaimFixedPoint, WitnessMovesPiStarFromJsonAlone) {
-  const ClaimReport r = RunClaim();
+  const ClaimReport r = testing::RunSingleClaim("fixed-point");
   ASSERT_TRUE(r.counterexample.has_value());
   const nlohmann::json& v = r.counterexample->values;
   const ProxKL dir = ParseProxKL(v["kl"].get<std::string>());
@@ -61,7 +53,8 @@ TEST(ClaimFixedPoint, WitnessMovesPiStarFromJsonAlone) {
 }
 
 TEST(ClaimFixedPoint, SameSeedGivesTheSameLedger) {
-  EXPECT_EQ(RunClaim().ToJson().dump(), RunClaim().ToJson().dump());
+  EXPECT_EQ(testing::RunSingleClaim("fixed-point").ToJson().dump(),
+            testing::RunSingleClaim("fixed-point").ToJson().dump());
 }
 
 }  // namespace

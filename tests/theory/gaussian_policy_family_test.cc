@@ -20,7 +20,9 @@ namespace mnemo::theory {
 namespace {
 
 // Fixed RapidCheck seed unless RC_PARAMS is already set (deep mode locally).
-const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=5404", /*overwrite=*/0) == 0; }();
+const bool kGaussianPolicyFamilyRcSeeded = [] {
+  return setenv("RC_PARAMS", "seed=5404", /*overwrite=*/0) == 0;
+}();
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
@@ -32,18 +34,18 @@ VectorXd RandomStateDistribution(Eigen::Index S, Rng& rng) {
   return d / d.sum();
 }
 
-struct Instance {
+struct GaussianPolicyFamilyInstance {
   GaussianPolicyTable pi, pi_prime, target;
   VectorXd state_distribution;
   double c;
 };
 
-Instance DrawInstance() {
+GaussianPolicyFamilyInstance GaussianPolicyFamilyDrawInstance() {
   const auto S = *rc::gen::inRange<int>(1, 10);
   const auto d = *rc::gen::inRange<int>(1, 5);
   const double c = *rc::gen::inRange<int>(0, 1000) / 1000.0;  // c ∈ {0, 0.001, …, 0.999}
   Rng rng(*rc::gen::arbitrary<std::uint64_t>());
-  Instance in;
+  GaussianPolicyFamilyInstance in;
   in.pi = RandomGaussianPolicyTable(S, d, rng, 3.0, 2.0);
   in.pi_prime = RandomGaussianPolicyTable(S, d, rng, 3.0, 0.5);
   in.target = RandomGaussianPolicyTable(S, d, rng);
@@ -53,7 +55,7 @@ Instance DrawInstance() {
 }
 
 RC_GTEST_PROP(GaussianPolicyFamilyLaws, TargetContractionHasModulusExactlyC, ()) {
-  const Instance in = DrawInstance();
+  const GaussianPolicyFamilyInstance in = GaussianPolicyFamilyDrawInstance();
   const TargetContraction T(in.target, in.c);
   const double before = StateAveragedW2(in.pi, in.pi_prime, in.state_distribution);
   const double after = StateAveragedW2(T.Apply(in.pi), T.Apply(in.pi_prime), in.state_distribution);
@@ -67,7 +69,7 @@ RC_GTEST_PROP(GaussianPolicyFamilyLaws, TargetContractionHasModulusExactlyC, ())
 }
 
 RC_GTEST_PROP(GaussianPolicyFamilyLaws, TargetIsTheFixedPointAndIteratesConvergeGeometrically, ()) {
-  const Instance in = DrawInstance();
+  const GaussianPolicyFamilyInstance in = GaussianPolicyFamilyDrawInstance();
   const TargetContraction T(in.target, in.c);
   const GaussianPolicyTable fixed = T.Apply(in.target);
   RC_ASSERT(fixed.mean == in.target.mean);  // T π* = π*, bit for bit
@@ -86,7 +88,7 @@ RC_GTEST_PROP(GaussianPolicyFamilyLaws, TargetIsTheFixedPointAndIteratesConverge
 }
 
 RC_GTEST_PROP(GaussianPolicyFamilyLaws, StateAveragedW2IsAMetric, ()) {
-  const Instance in = DrawInstance();
+  const GaussianPolicyFamilyInstance in = GaussianPolicyFamilyDrawInstance();
   const VectorXd& d = in.state_distribution;
   const double ab = StateAveragedW2(in.pi, in.pi_prime, d);
   const double ba = StateAveragedW2(in.pi_prime, in.pi, d);

@@ -19,11 +19,11 @@ namespace mnemo::theory {
 namespace {
 
 // Fixed RapidCheck seed unless RC_PARAMS is already set (deep mode locally).
-const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=5202", /*overwrite=*/0) == 0; }();
+const bool kLqrRcSeeded = [] { return setenv("RC_PARAMS", "seed=5202", /*overwrite=*/0) == 0; }();
 
 using Eigen::MatrixXd;
 
-MatrixXd RandomMatrix(Eigen::Index rows, Eigen::Index cols, Rng& rng) {
+MatrixXd LqrRandomMatrix(Eigen::Index rows, Eigen::Index cols, Rng& rng) {
   MatrixXd m(rows, cols);
   for (Eigen::Index j = 0; j < cols; ++j)
     for (Eigen::Index i = 0; i < rows; ++i) m(i, j) = rng.Normal();
@@ -32,7 +32,7 @@ MatrixXd RandomMatrix(Eigen::Index rows, Eigen::Index cols, Rng& rng) {
 
 // MᵀM + floor·I: symmetric positive definite.
 MatrixXd RandomSpd(Eigen::Index n, double floor, Rng& rng) {
-  const MatrixXd M = RandomMatrix(n, n, rng);
+  const MatrixXd M = LqrRandomMatrix(n, n, rng);
   return M.transpose() * M + floor * MatrixXd::Identity(n, n);
 }
 
@@ -40,20 +40,20 @@ MatrixXd RandomSpd(Eigen::Index n, double floor, Rng& rng) {
 // Q, R, Σ₀ ≻ 0 (so (A, Q^{1/2}) is observable).
 Lqr RandomLqr(Eigen::Index n, Eigen::Index m, Rng& rng) {
   Lqr lqr;
-  lqr.A = 1.2 / std::sqrt(static_cast<double>(n)) * RandomMatrix(n, n, rng);
-  lqr.B = RandomMatrix(n, m, rng);
+  lqr.A = 1.2 / std::sqrt(static_cast<double>(n)) * LqrRandomMatrix(n, n, rng);
+  lqr.B = LqrRandomMatrix(n, m, rng);
   lqr.Q = RandomSpd(n, 0.1, rng);
   lqr.R = RandomSpd(m, 0.1, rng);
   lqr.Sigma0 = RandomSpd(n, 0.1, rng);
   return lqr;
 }
 
-struct Instance {
+struct LqrInstance {
   Lqr lqr;
   Rng rng;
 };
 
-Instance DrawInstance() {
+LqrInstance LqrDrawInstance() {
   const auto n = *rc::gen::inRange<int>(1, 6);
   const auto m = *rc::gen::inRange<int>(1, 4);
   Rng rng(*rc::gen::arbitrary<std::uint64_t>());
@@ -89,7 +89,7 @@ bool WellConditioned(const Lqr& lqr, const MatrixXd& K) {
 // K* + s Δ for a random direction Δ (unit max-entry), with s halved until A − BK is well inside
 // the stable set (ρ < 0.9) and well-conditioned.
 MatrixXd StabilisingPerturbation(const Lqr& lqr, const MatrixXd& K, double s, Rng& rng) {
-  MatrixXd delta = RandomMatrix(K.rows(), K.cols(), rng);
+  MatrixXd delta = LqrRandomMatrix(K.rows(), K.cols(), rng);
   delta /= MaxAbs(delta);
   for (int i = 0; i < 60; ++i, s *= 0.5) {
     const MatrixXd candidate = K + s * delta;
@@ -99,7 +99,7 @@ MatrixXd StabilisingPerturbation(const Lqr& lqr, const MatrixXd& K, double s, Rn
 }
 
 RC_GTEST_PROP(LqrLaws, RiccatiSolutionHasZeroResidual, ()) {
-  auto [lqr, rng] = DrawInstance();
+  auto [lqr, rng] = LqrDrawInstance();
   const RiccatiResult sol = SolveRiccati(lqr);
   // About 1 random instance in 3000 is nearly uncontrollable (a controllability singular value
   // ~1e-3): the iteration then stalls (reported as converged = false, see
@@ -114,7 +114,7 @@ RC_GTEST_PROP(LqrLaws, RiccatiSolutionHasZeroResidual, ()) {
 }
 
 RC_GTEST_PROP(LqrLaws, OptimalGainMinimisesCostAmongPerturbedStabilisingGains, ()) {
-  auto [lqr, rng] = DrawInstance();
+  auto [lqr, rng] = LqrDrawInstance();
   const RiccatiResult sol = SolveRiccati(lqr);
   RC_PRE(sol.converged && WellConditioned(lqr, sol.K));
   const double scale = *rc::gen::inRange<int>(1, 100) / 100.0;  // perturbation size ∈ (0, 1)
@@ -129,7 +129,7 @@ RC_GTEST_PROP(LqrLaws, OptimalGainMinimisesCostAmongPerturbedStabilisingGains, (
 }
 
 RC_GTEST_PROP(LqrLaws, GradientMatchesCentralFiniteDifferences, ()) {
-  auto [lqr, rng] = DrawInstance();
+  auto [lqr, rng] = LqrDrawInstance();
   const RiccatiResult sol = SolveRiccati(lqr);
   RC_PRE(sol.converged && WellConditioned(lqr, sol.K));
   const MatrixXd K = StabilisingPerturbation(lqr, sol.K, 0.5, rng);
@@ -148,7 +148,7 @@ RC_GTEST_PROP(LqrLaws, GradientMatchesCentralFiniteDifferences, ()) {
 }
 
 RC_GTEST_PROP(LqrLaws, GradientVanishesAtOptimalGain, ()) {
-  auto [lqr, rng] = DrawInstance();
+  auto [lqr, rng] = LqrDrawInstance();
   const RiccatiResult sol = SolveRiccati(lqr);
   RC_PRE(sol.converged && WellConditioned(lqr, sol.K));
   const MatrixXd grad = LqrGradient(lqr, sol.K);
@@ -162,7 +162,7 @@ RC_GTEST_PROP(LqrLaws, GradientVanishesAtOptimalGain, ()) {
 }
 
 RC_GTEST_PROP(LqrLaws, ValueAndCovarianceFormsOfCostAgree, ()) {
-  auto [lqr, rng] = DrawInstance();
+  auto [lqr, rng] = LqrDrawInstance();
   const RiccatiResult sol = SolveRiccati(lqr);
   RC_PRE(sol.converged && WellConditioned(lqr, sol.K));
   const MatrixXd K = StabilisingPerturbation(lqr, sol.K, 0.5, rng);
@@ -186,7 +186,7 @@ TEST(Lqr, ValueMatrixIsTotalCostOfRollout) {
   const RiccatiResult sol = SolveRiccati(lqr);
   ASSERT_TRUE(sol.converged);
   const MatrixXd K = sol.K;
-  Eigen::VectorXd x = RandomMatrix(3, 1, rng);
+  Eigen::VectorXd x = LqrRandomMatrix(3, 1, rng);
   const double predicted = x.dot(LqrValueMatrix(lqr, K) * x);
   double total = 0.0;
   for (int t = 0; t < 5000; ++t) {
@@ -241,9 +241,9 @@ TEST(Lqr, ValidateRejectsMalformedProblems) {
 
 TEST(Lqr, LyapunovSolutionSatisfiesEquationForNonSymmetricRightHandSide) {
   Rng rng(5);
-  MatrixXd F = RandomMatrix(4, 4, rng);
+  MatrixXd F = LqrRandomMatrix(4, 4, rng);
   F *= 0.9 / SpectralRadius(F);
-  const MatrixXd C = RandomMatrix(4, 4, rng);
+  const MatrixXd C = LqrRandomMatrix(4, 4, rng);
   const MatrixXd X = SolveDiscreteLyapunov(F, C);
   EXPECT_LE(MaxAbs(X - F * X * F.transpose() - C), 1e-11 * (1.0 + MaxAbs(X)));
   EXPECT_THROW(SolveDiscreteLyapunov(F / 0.9 * 1.01, C), InvalidArgument);

@@ -16,28 +16,27 @@
 
 #include "core/errors.h"
 #include "core/rng.h"
+#include "tests/support/testing.h"
 
 namespace mnemo::theory {
 namespace {
 
 // Fixed RapidCheck seed unless RC_PARAMS is already set (deep mode locally).
-const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=5303", /*overwrite=*/0) == 0; }();
+const bool kSmoothObjectiveRcSeeded = [] {
+  return setenv("RC_PARAMS", "seed=5303", /*overwrite=*/0) == 0;
+}();
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-VectorXd RandomVector(Eigen::Index n, double scale, Rng& rng) {
-  VectorXd v(n);
-  for (Eigen::Index i = 0; i < n; ++i) v(i) = scale * rng.Normal();
-  return v;
-}
+using ::mnemo::testing::RandomNormalVector;
 
 // A random quadratic with a RapidCheck-drawn spectrum (λ_i ∈ {−5, −4.9, …, 5}, any signs).
 QuadraticObjective DrawQuadratic(Rng& rng) {
   const auto d = *rc::gen::inRange<int>(1, 9);
   VectorXd spectrum(d);
   for (int i = 0; i < d; ++i) spectrum(i) = *rc::gen::inRange<int>(-50, 51) / 10.0;
-  return QuadraticWithSpectrum(spectrum, RandomVector(d, 2.0, rng), rng);
+  return QuadraticWithSpectrum(spectrum, RandomNormalVector(d, 2.0, rng), rng);
 }
 
 LogisticObjective DrawLogistic(Rng& rng) {
@@ -50,8 +49,8 @@ LogisticObjective DrawLogistic(Rng& rng) {
 // |J(θ') − J(θ) − ⟨∇J(θ), θ' − θ⟩| ≤ (L/2)‖θ' − θ‖² on a random pair (both halves of (A1)).
 void CheckTwoSidedSmoothness(const SmoothObjective& J, Rng& rng) {
   const double scale = *rc::gen::inRange<int>(1, 1000) / 100.0;
-  const VectorXd theta = RandomVector(J.dim(), scale, rng);
-  const VectorXd theta_prime = RandomVector(J.dim(), scale, rng);
+  const VectorXd theta = RandomNormalVector(J.dim(), scale, rng);
+  const VectorXd theta_prime = RandomNormalVector(J.dim(), scale, rng);
   const VectorXd delta = theta_prime - theta;
   const double remainder = J.Value(theta_prime) - J.Value(theta) - J.Gradient(theta).dot(delta);
   const double bound = 0.5 * J.SmoothnessConstant() * delta.squaredNorm();
@@ -79,7 +78,7 @@ RC_GTEST_PROP(SmoothObjectiveLaws, QuadraticSmoothnessConstantIsSharp, ()) {
   Rng rng(*rc::gen::arbitrary<std::uint64_t>());
   const QuadraticObjective J = DrawQuadratic(rng);
   RC_PRE(J.SmoothnessConstant() > 0.0);
-  const VectorXd theta = RandomVector(J.dim(), 1.0, rng);
+  const VectorXd theta = RandomNormalVector(J.dim(), 1.0, rng);
   const VectorXd delta = 1.7 * J.top_eigenvector();
   const double remainder = J.Value(theta + delta) - J.Value(theta) - J.Gradient(theta).dot(delta);
   const double bound = 0.5 * J.SmoothnessConstant() * delta.squaredNorm();
@@ -92,7 +91,8 @@ RC_GTEST_PROP(SmoothObjectiveLaws, QuadraticHasRequestedSpectrumAndStationaryPoi
   const auto d = *rc::gen::inRange<int>(1, 9);
   VectorXd spectrum(d);
   for (int i = 0; i < d; ++i) spectrum(i) = *rc::gen::inRange<int>(-50, 51) / 10.0;
-  const QuadraticObjective J = QuadraticWithSpectrum(spectrum, RandomVector(d, 1.0, rng), rng);
+  const QuadraticObjective J =
+      QuadraticWithSpectrum(spectrum, RandomNormalVector(d, 1.0, rng), rng);
   std::sort(spectrum.data(), spectrum.data() + d);
   RC_ASSERT((J.spectrum() - spectrum).cwiseAbs().maxCoeff() <=
             1e-12 * (1.0 + J.SmoothnessConstant()));
@@ -124,16 +124,17 @@ void CheckGradientAndHessianByFiniteDifferences(const SmoothObjective& J, const 
 TEST(SmoothObjective, QuadraticGradientMatchesFiniteDifferences) {
   Rng rng(21);
   const VectorXd spectrum = (VectorXd(5) << -2.0, 0.0, 0.5, 3.0, 10.0).finished();
-  const QuadraticObjective J = QuadraticWithSpectrum(spectrum, RandomVector(5, 1.0, rng), rng);
+  const QuadraticObjective J =
+      QuadraticWithSpectrum(spectrum, RandomNormalVector(5, 1.0, rng), rng);
   for (int trial = 0; trial < 5; ++trial)
-    CheckGradientAndHessianByFiniteDifferences(J, RandomVector(5, 3.0, rng));
+    CheckGradientAndHessianByFiniteDifferences(J, RandomNormalVector(5, 3.0, rng));
 }
 
 TEST(SmoothObjective, LogisticGradientMatchesFiniteDifferences) {
   Rng rng(22);
   const LogisticObjective J(SyntheticLogisticData(200, 4, rng), 0.05);
   for (int trial = 0; trial < 5; ++trial)
-    CheckGradientAndHessianByFiniteDifferences(J, RandomVector(4, 2.0, rng));
+    CheckGradientAndHessianByFiniteDifferences(J, RandomNormalVector(4, 2.0, rng));
 }
 
 // σ(0)(1 − σ(0)) = ¼, so ‖∇²J(0)‖₂ = λ_max(XᵀX)/(4n) + ℓ₂ = L: the logistic bound is attained at 0.
@@ -145,7 +146,7 @@ TEST(SmoothObjective, LogisticSmoothnessBoundIsAttainedAtOrigin) {
   };
   EXPECT_NEAR(curvature(VectorXd::Zero(3)), J.SmoothnessConstant(), 1e-12 * J.SmoothnessConstant());
   for (int trial = 0; trial < 20; ++trial)
-    EXPECT_LE(curvature(RandomVector(3, 2.0, rng)), J.SmoothnessConstant() * (1.0 + 1e-12));
+    EXPECT_LE(curvature(RandomNormalVector(3, 2.0, rng)), J.SmoothnessConstant() * (1.0 + 1e-12));
 }
 
 TEST(SmoothObjective, NewtonFindsTheLogisticMaximiser) {
@@ -155,7 +156,7 @@ TEST(SmoothObjective, NewtonFindsTheLogisticMaximiser) {
   ASSERT_TRUE(best.converged) << best.gradient_norm;
   EXPECT_LT(best.iterations, 30);
   for (int trial = 0; trial < 20; ++trial)  // concavity: the stationary point is the global max
-    EXPECT_LE(J.Value(RandomVector(5, 1.0, rng)), best.value);
+    EXPECT_LE(J.Value(RandomNormalVector(5, 1.0, rng)), best.value);
 }
 
 // --- Gradient-noise model

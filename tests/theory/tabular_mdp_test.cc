@@ -13,12 +13,15 @@
 
 #include "core/errors.h"
 #include "core/rng.h"
+#include "tests/support/testing.h"
 
 namespace mnemo::theory {
 namespace {
 
 // Fixed RapidCheck seed unless RC_PARAMS is already set (deep mode locally).
-const bool kRcSeeded = [] { return setenv("RC_PARAMS", "seed=5101", /*overwrite=*/0) == 0; }();
+const bool kTabularMdpRcSeeded = [] {
+  return setenv("RC_PARAMS", "seed=5101", /*overwrite=*/0) == 0;
+}();
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
@@ -27,13 +30,9 @@ double SupNorm(const Eigen::MatrixXd& x) {
   return x.lpNorm<Eigen::Infinity>();
 }
 
-VectorXd RandomVector(Eigen::Index n, double scale, Rng& rng) {
-  VectorXd v(n);
-  for (Eigen::Index i = 0; i < n; ++i) v(i) = scale * rng.Normal();
-  return v;
-}
+using ::mnemo::testing::RandomNormalVector;
 
-MatrixXd RandomMatrix(Eigen::Index rows, Eigen::Index cols, double scale, Rng& rng) {
+MatrixXd TabularMdpRandomMatrix(Eigen::Index rows, Eigen::Index cols, double scale, Rng& rng) {
   MatrixXd m(rows, cols);
   for (Eigen::Index j = 0; j < cols; ++j)
     for (Eigen::Index i = 0; i < rows; ++i) m(i, j) = scale * rng.Normal();
@@ -41,12 +40,12 @@ MatrixXd RandomMatrix(Eigen::Index rows, Eigen::Index cols, double scale, Rng& r
 }
 
 // A random instance drawn by RapidCheck: sizes, discount and a seed for the fixture's own Rng.
-struct Instance {
+struct TabularMdpInstance {
   TabularMdp mdp;
   Rng rng;
 };
 
-Instance DrawInstance() {
+TabularMdpInstance TabularMdpDrawInstance() {
   const auto S = *rc::gen::inRange<int>(1, 9);
   const auto A = *rc::gen::inRange<int>(1, 6);
   const double gamma = *rc::gen::inRange<int>(0, 100) / 100.0;  // γ ∈ {0, 0.01, …, 0.99}
@@ -60,38 +59,38 @@ Instance DrawInstance() {
 constexpr double kRoundOff = 1e-12;
 
 RC_GTEST_PROP(TabularMdpLaws, BellmanExpectationIsGammaContractionInSupNorm, ()) {
-  auto [mdp, rng] = DrawInstance();
+  auto [mdp, rng] = TabularMdpDrawInstance();
   const MatrixXd pi = RandomPolicy(mdp, rng);
-  const VectorXd V1 = RandomVector(mdp.S, 10.0, rng);
-  const VectorXd V2 = RandomVector(mdp.S, 10.0, rng);
+  const VectorXd V1 = RandomNormalVector(mdp.S, 10.0, rng);
+  const VectorXd V2 = RandomNormalVector(mdp.S, 10.0, rng);
   const double lhs = SupNorm(BellmanExpectationV(mdp, pi, V1) - BellmanExpectationV(mdp, pi, V2));
   const double rhs = mdp.gamma * SupNorm(V1 - V2);  // ‖T^π V1 − T^π V2‖∞ ≤ γ ‖V1 − V2‖∞
   RC_ASSERT(lhs <= rhs + kRoundOff * (1.0 + SupNorm(V1) + SupNorm(V2)));
 
-  const MatrixXd Q1 = RandomMatrix(mdp.S, mdp.A, 10.0, rng);
-  const MatrixXd Q2 = RandomMatrix(mdp.S, mdp.A, 10.0, rng);
+  const MatrixXd Q1 = TabularMdpRandomMatrix(mdp.S, mdp.A, 10.0, rng);
+  const MatrixXd Q2 = TabularMdpRandomMatrix(mdp.S, mdp.A, 10.0, rng);
   const double lhs_q = SupNorm(BellmanExpectationQ(mdp, pi, Q1) - BellmanExpectationQ(mdp, pi, Q2));
   RC_ASSERT(lhs_q <= mdp.gamma * SupNorm(Q1 - Q2) + kRoundOff * (1.0 + SupNorm(Q1) + SupNorm(Q2)));
 }
 
 RC_GTEST_PROP(TabularMdpLaws, BellmanOptimalityIsGammaContractionInSupNorm, ()) {
-  auto [mdp, rng] = DrawInstance();
-  const VectorXd V1 = RandomVector(mdp.S, 10.0, rng);
-  const VectorXd V2 = RandomVector(mdp.S, 10.0, rng);
+  auto [mdp, rng] = TabularMdpDrawInstance();
+  const VectorXd V1 = RandomNormalVector(mdp.S, 10.0, rng);
+  const VectorXd V2 = RandomNormalVector(mdp.S, 10.0, rng);
   const double lhs = SupNorm(BellmanOptimalityV(mdp, V1) - BellmanOptimalityV(mdp, V2));
   RC_ASSERT(lhs <= mdp.gamma * SupNorm(V1 - V2) + kRoundOff * (1.0 + SupNorm(V1) + SupNorm(V2)));
 
-  const MatrixXd Q1 = RandomMatrix(mdp.S, mdp.A, 10.0, rng);
-  const MatrixXd Q2 = RandomMatrix(mdp.S, mdp.A, 10.0, rng);
+  const MatrixXd Q1 = TabularMdpRandomMatrix(mdp.S, mdp.A, 10.0, rng);
+  const MatrixXd Q2 = TabularMdpRandomMatrix(mdp.S, mdp.A, 10.0, rng);
   const double lhs_q = SupNorm(BellmanOptimalityQ(mdp, Q1) - BellmanOptimalityQ(mdp, Q2));
   RC_ASSERT(lhs_q <= mdp.gamma * SupNorm(Q1 - Q2) + kRoundOff * (1.0 + SupNorm(Q1) + SupNorm(Q2)));
 }
 
 RC_GTEST_PROP(TabularMdpLaws, SoftBellmanOptimalityIsGammaContractionInSupNorm, ()) {
-  auto [mdp, rng] = DrawInstance();
+  auto [mdp, rng] = TabularMdpDrawInstance();
   const double temperature = *rc::gen::inRange<int>(1, 1000) / 100.0;  // τ ∈ [0.01, 10)
-  const MatrixXd Q1 = RandomMatrix(mdp.S, mdp.A, 10.0, rng);
-  const MatrixXd Q2 = RandomMatrix(mdp.S, mdp.A, 10.0, rng);
+  const MatrixXd Q1 = TabularMdpRandomMatrix(mdp.S, mdp.A, 10.0, rng);
+  const MatrixXd Q2 = TabularMdpRandomMatrix(mdp.S, mdp.A, 10.0, rng);
   const double lhs = SupNorm(SoftBellmanOptimalityQ(mdp, Q1, temperature) -
                              SoftBellmanOptimalityQ(mdp, Q2, temperature));
   RC_ASSERT(lhs <= mdp.gamma * SupNorm(Q1 - Q2) + kRoundOff * (1.0 + SupNorm(Q1) + SupNorm(Q2)));
@@ -102,14 +101,14 @@ TEST(TabularMdp, BellmanExpectationModulusIsAttainedByConstantShifts) {
   Rng rng(11);
   const TabularMdp mdp = RandomTabularMdp(6, 3, 0.8, rng);
   const MatrixXd pi = RandomPolicy(mdp, rng);
-  const VectorXd V = RandomVector(mdp.S, 1.0, rng);
+  const VectorXd V = RandomNormalVector(mdp.S, 1.0, rng);
   const VectorXd shift = VectorXd::Constant(mdp.S, 2.5);
   const VectorXd diff = BellmanExpectationV(mdp, pi, V + shift) - BellmanExpectationV(mdp, pi, V);
   EXPECT_NEAR(SupNorm(diff), mdp.gamma * 2.5, 1e-13);
 }
 
 RC_GTEST_PROP(TabularMdpLaws, PolicyValueIsFixedPointOfBellmanExpectation, ()) {
-  auto [mdp, rng] = DrawInstance();
+  auto [mdp, rng] = TabularMdpDrawInstance();
   const MatrixXd pi = RandomPolicy(mdp, rng);
   const VectorXd V = EvaluatePolicy(mdp, pi);
   const MatrixXd Q = EvaluatePolicyQ(mdp, pi);
@@ -121,7 +120,7 @@ RC_GTEST_PROP(TabularMdpLaws, PolicyValueIsFixedPointOfBellmanExpectation, ()) {
 }
 
 RC_GTEST_PROP(TabularMdpLaws, ValueIterationAndPolicyIterationAgree, ()) {
-  auto [mdp, rng] = DrawInstance();
+  auto [mdp, rng] = TabularMdpDrawInstance();
   DpOptions options;
   options.tol = 1e-9;
   const OptimalControlResult vi = ValueIteration(mdp, options);
@@ -141,7 +140,7 @@ RC_GTEST_PROP(TabularMdpLaws, ValueIterationAndPolicyIterationAgree, ()) {
 }
 
 RC_GTEST_PROP(TabularMdpLaws, OptimalPolicyIsGreedyWithRespectToQStar, ()) {
-  auto [mdp, rng] = DrawInstance();
+  auto [mdp, rng] = TabularMdpDrawInstance();
   const OptimalControlResult opt = PolicyIteration(mdp);
   const double scale = 1.0 + SupNorm(opt.V);
   for (Eigen::Index s = 0; s < mdp.S; ++s) {
@@ -154,7 +153,7 @@ RC_GTEST_PROP(TabularMdpLaws, OptimalPolicyIsGreedyWithRespectToQStar, ()) {
 }
 
 RC_GTEST_PROP(TabularMdpLaws, OptimalPolicyDominatesRandomPolicies, ()) {
-  auto [mdp, rng] = DrawInstance();
+  auto [mdp, rng] = TabularMdpDrawInstance();
   const OptimalControlResult opt = PolicyIteration(mdp);
   const MatrixXd pi = RandomPolicy(mdp, rng);
   const VectorXd V = EvaluatePolicy(mdp, pi);
@@ -219,7 +218,7 @@ TEST(TabularMdp, SoftValuesApproachHardValuesAsTemperatureVanishes) {
 }
 
 RC_GTEST_PROP(TabularMdpLaws, KlProximalStepImprovesMonotonically, ()) {
-  auto [mdp, rng] = DrawInstance();
+  auto [mdp, rng] = TabularMdpDrawInstance();
   const double eta = *rc::gen::inRange<int>(1, 1000) / 100.0;  // η ∈ [0.01, 10)
   const MatrixXd pi = RandomPolicy(mdp, rng);
   const MatrixXd next = KlProximalStep(mdp, pi, eta);
@@ -268,7 +267,7 @@ TEST(TabularMdp, KlProximalStepFixesEveryDeterministicPolicy) {
 
 TEST(TabularMdp, SoftmaxAndSoftMaximumAreConsistent) {
   Rng rng(13);
-  const MatrixXd Q = RandomMatrix(5, 4, 30.0, rng);  // large values: stability matters
+  const MatrixXd Q = TabularMdpRandomMatrix(5, 4, 30.0, rng);  // large values: stability matters
   const double tau = 0.05;
   const MatrixXd pi = SoftmaxPolicy(Q, tau);
   // τ log π(a|s) = Q(s, a) − V_τ(s), and V_τ = Σ π Q + τ H(π) (Gibbs variational principle).

@@ -1,0 +1,98 @@
+// The MuJoCo learning checks at the reduced budget (100k steps), through the real training
+// loop: TD3, with and without Mnemo-G, on InvertedPendulum-v4 and Hopper-v4 with CleanRL's
+// settings except a 10k-step warm-up (CleanRL's 25k is a quarter of this budget). Each run takes
+// minutes, so these live in `tests_agents_long` (label agents-long), which CI does not run:
+//   ctest --preset long      or      build/tests/tests_agents_long
+// A random policy scores ~5 on InvertedPendulum and ~18 on Hopper (the run prints it); we ask for a
+// clear margin over it on every seed, and print the evaluation curve (eval.csv) for the notes.
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "agents/train/config.h"
+#include "agents/train/trainer.h"
+#include "core/rng.h"
+#include "envs/registry.h"
+
+namespace mnemo::agents {
+namespace {
+
+namespace fs = std::filesystem;
+
+double RandomReturn(const TrainConfig& config) {
+  std::unique_ptr<envs::Env> env = envs::Make(config.env_id);
+  Rng rng(12345);
+  const Eigen::VectorXd low = env->action_space().low(), high = env->action_space().high();
+  Eigen::VectorXd action(low.size());
+  double total = 0.0;
+  for (int e = 0; e < config.eval_episodes; ++e) {
+    env->Reset(config.EvalSeed() + static_cast<std::uint64_t>(e));
+    for (;;) {
+      for (Eigen::Index j = 0; j < action.size(); ++j) action[j] = rng.Uniform(low[j], high[j]);
+      const envs::StepResult r = env->Step(action);
+      total += r.reward;
+      if (r.terminated || r.truncated) break;
+    }
+  }
+  return total / config.eval_episodes;
+}
+
+// Trains and returns (final evaluation, random return); prints eval.csv.
+std::pair<double, double> Train100k(const std::string& env_id, bool mnemo, std::uint64_t seed) {
+  TrainConfigRequest request;
+  request.algo = Algo::kTd3;
+  request.env_id = env_id;
+  request.use_mnemo = mnemo;
+  request.seed = seed;
+  request.preset = "none";  // CleanRL's settings
+  request.sets = {"train.total_steps=100000", "train.eval_every=10000",
+                  "train.checkpoint_every=50000", "td3.learning_starts=10000"};
+  const TrainConfig config = ResolveTrainConfig(request);
+  TrainRunOptions run;
+  run.out_dir = fs::path(::testing::TempDir()) /
+                ("mnemo_long_" + env_id + (mnemo ? "_mnemo_" : "_") + std::to_string(seed));
+  fs::remove_all(run.out_dir);
+  const TrainSummary s = RunTraining(config, run);
+  EXPECT_FALSE(s.diverged) << s.message;
+  const double random = RandomReturn(config);
+  std::printf("td3%s %s seed %d: %.1f ± %.1f after 100k steps (random %.1f; %.0f s)\n",
+              mnemo ? "+Mnemo-G" : "", env_id.c_str(), static_cast<int>(seed),
+              s.final_eval_mean.value_or(0.0), s.final_eval_std.value_or(0.0), random, s.seconds);
+  std::ifstream eval(run.out_dir / "eval.csv");
+  for (std::string line; std::getline(eval, line);) std::printf("  %s\n", line.c_str());
+  return {s.final_eval_mean.value_or(-1e9), random};
+}
+
+TEST(LearningLong, Td3LearnsInvertedPendulum) {
+  for (std::uint64_t seed : {0u, 1u}) {
+    const auto [learned, random] = Train100k("InvertedPendulum-v4", false, seed);
+    EXPECT_GT(learned, random + 100.0);
+  }
+}
+TEST(LearningLong, Td3WithMnemoGLearnsInvertedPendulum) {
+  for (std::uint64_t seed : {0u, 1u}) {
+    const auto [learned, random] = Train100k("InvertedPendulum-v4", true, seed);
+    EXPECT_GT(learned, random + 100.0);
+  }
+}
+TEST(LearningLong, Td3LearnsHopper) {
+  for (std::uint64_t seed : {0u, 1u}) {
+    const auto [learned, random] = Train100k("Hopper-v4", false, seed);
+    EXPECT_GT(learned, random + 300.0);
+  }
+}
+TEST(LearningLong, Td3WithMnemoGLearnsHopper) {
+  for (std::uint64_t seed : {0u, 1u}) {
+    const auto [learned, random] = Train100k("Hopper-v4", true, seed);
+    EXPECT_GT(learned, random + 300.0);
+  }
+}
+
+}  // namespace
+}  // namespace mnemo::agents
