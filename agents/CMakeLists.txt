@@ -20,3 +20,9 @@ target_compile_definitions(mnemo_agents PRIVATE
   MNEMO_PRESETS_FROM_BIN="${_mnemo_presets_from_bin}")
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/train/presets/
         DESTINATION ${_mnemo_presets_install_dir} FILES_MATCHING PATTERN "*.yaml")
+
+# The element-wise update loops are vectorised per ISA level (target_clones, elementwise.h):
+# errno-free sqrt and the dynamic cost model let GCC vectorise them at -O2 (neither changes a
+# result); -ffp-contract=off keeps GCC from fusing a·b + c in the AVX clones, which would.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/nn/elementwise.cc PROPERTIES
+  COMPILE_OPTIONS "-fno-math-errno;-fvect-cost-model=dynamic;-ffp-contract=off")

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "agents/nn/elementwise.h"
 #include "agents/nn/mlp.h"
 #include "agents/nn/serialize.h"
 #include "core/errors.h"
@@ -51,12 +52,10 @@ void Adam::Step(Eigen::Ref<Eigen::VectorXf> params,
   const float b2 = static_cast<float>(options_.beta2);
   const float one_minus_b2 = static_cast<float>(1.0 - options_.beta2);
   const float eps = static_cast<float>(options_.eps);
-  auto g = grads.array();
-  auto m = m_.array();
-  auto v = v_.array();
-  m = m * b1 + one_minus_b1 * g;        // m ← m β₁ + (1 − β₁) g
-  v = v * b2 + (one_minus_b2 * g) * g;  // v ← v β₂ + ((1 − β₂) g) g
-  params.array() += (neg_step * m) / (v.sqrt() / c2_sqrt + eps);  // θ ← θ + (−s m) / (√v/√c₂ + ε)
+  // m ← m β₁ + (1 − β₁) g;  v ← v β₂ + ((1 − β₂) g) g;  θ ← θ + (−s m) / (√v/√c₂ + ε)
+  elementwise::AdamUpdate(params.data(), grads.data(), m_.data(), v_.data(),
+                          static_cast<std::size_t>(m_.size()), b1, one_minus_b1, b2, one_minus_b2,
+                          neg_step, c2_sqrt, eps);
 }
 
 void Adam::Step(Mlp& net) {

@@ -1,5 +1,6 @@
 #include "agents/nn/layers.h"
 
+#include "agents/nn/elementwise.h"
 #include "core/errors.h"
 
 namespace mnemo::nn {
@@ -99,9 +100,14 @@ void ActivateInPlace(Activation a, Eigen::Ref<Eigen::MatrixXf> h) {
   switch (a) {
     case Activation::kIdentity:
       return;
-    case Activation::kRelu:
-      h = h.cwiseMax(0.0f);
-      return;  // h = max(z, 0)
+    case Activation::kRelu:  // h = max(z, 0)
+      if (h.outerStride() == h.rows()) {
+        elementwise::Relu(h.data(), static_cast<std::size_t>(h.size()));
+      } else {
+        for (Eigen::Index j = 0; j < h.cols(); ++j)
+          elementwise::Relu(h.col(j).data(), static_cast<std::size_t>(h.rows()));
+      }
+      return;
     case Activation::kTanh:
       h = h.array().tanh().matrix();
       return;  // h = tanh z

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "agents/nn/elementwise.h"
 #include "core/errors.h"
 
 namespace mnemo::nn {
@@ -44,7 +45,8 @@ void PolyakUpdate(const Mlp& online, Mlp& target, double tau) {
   const float t = static_cast<float>(tau);
   const float one_minus_t = static_cast<float>(1.0 - tau);
   // θ' ← τ θ + (1 − τ) θ'
-  target.params().array() = t * online.params().array() + one_minus_t * target.params().array();
+  elementwise::Polyak(target.params().data(), online.params().data(),
+                      static_cast<std::size_t>(target.num_params()), t, one_minus_t);
 }
 
 }  // namespace mnemo::nn

@@ -2,6 +2,7 @@
 // global gradient-norm clipping, Polyak averaging, and the options' validation.
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
 #include <cmath>
 #include <string>
 
@@ -9,6 +10,7 @@
 #include "agents/nn/init.h"
 #include "agents/nn/param_ops.h"
 #include "core/errors.h"
+#include "core/rng.h"
 
 namespace mnemo::nn {
 namespace {
@@ -109,6 +111,35 @@ void ExpectInvalid(F&& call, const std::string& field, const std::string& value)
     const std::string what = e.what();
     EXPECT_EQ(what.rfind(field + ":", 0), 0u) << what;
     EXPECT_NE(what.find(value), std::string::npos) << what;
+  }
+}
+
+// torch.optim.Adam computes √v with a correctly rounded square root; so does Adam::Step, on every
+// ISA level (elementwise.h): each float of the step equals the scalar formula with std::sqrt, bit
+// for bit. (Eigen 3.4's vectorised float sqrt() is an rsqrt approximation: 39% of its results
+// differ in the last bit, which is how an earlier Adam drifted from torch.)
+TEST(Adam, StepIsTheScalarFormulaWithACorrectlyRoundedSqrtBitForBit) {
+  constexpr int n = 1003;  // not a multiple of any vector width: the tail runs too
+  Rng rng(91);
+  Eigen::VectorXf theta(n), g(n);
+  for (int i = 0; i < n; ++i) {
+    theta[i] = static_cast<float>(rng.Normal());
+    g[i] = static_cast<float>(std::ldexp(rng.Normal(), static_cast<int>(rng.Below(30)) - 15));
+  }
+  const AdamOptions o{3e-4, 0.9, 0.999, 1e-8};
+  Adam adam(n, o);
+  Eigen::VectorXf expected = theta, m = Eigen::VectorXf::Zero(n), v = Eigen::VectorXf::Zero(n);
+  for (int t = 1; t <= 3; ++t) {
+    adam.Step(theta, g);
+    const float neg_step = static_cast<float>(-(o.learning_rate / (1.0 - std::pow(o.beta1, t))));
+    const float c2_sqrt = static_cast<float>(std::sqrt(1.0 - std::pow(o.beta2, t)));
+    for (int i = 0; i < n; ++i) {
+      m[i] = m[i] * 0.9f + static_cast<float>(1.0 - 0.9) * g[i];
+      v[i] = v[i] * 0.999f + (static_cast<float>(1.0 - 0.999) * g[i]) * g[i];
+      expected[i] += (neg_step * m[i]) / (std::sqrt(v[i]) / c2_sqrt + 1e-8f);
+    }
+    for (int i = 0; i < n; ++i) ASSERT_EQ(theta[i], expected[i]) << "step " << t << ", i " << i;
+    for (int i = 0; i < n; ++i) g[i] = -0.5f * g[i] + 0.01f;
   }
 }
 
