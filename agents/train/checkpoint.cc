@@ -202,7 +202,10 @@ Checkpoint DecodeCheckpoint(std::string_view data, std::string_view source) {
 // ---- Atomic write, verified read -------------------------------------------------------------
 
 void WriteCheckpointAtomically(const std::filesystem::path& path, const Checkpoint& checkpoint) {
-  const std::string image = EncodeCheckpoint(checkpoint);
+  WriteFileAtomically(path, EncodeCheckpoint(checkpoint));
+}
+
+void WriteFileAtomically(const std::filesystem::path& path, std::string_view image) {
   std::filesystem::path tmp = path;
   tmp += ".tmp-" + std::to_string(::getpid());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);

@@ -84,6 +84,9 @@ Checkpoint DecodeCheckpoint(std::string_view data, std::string_view source);
 
 // Atomic write and verified read (see the top of this file).
 void WriteCheckpointAtomically(const std::filesystem::path& path, const Checkpoint& checkpoint);
+// The same for any bytes (the run's config.yaml): path.tmp-<pid>, fsync, rename, fsync the
+// directory.
+void WriteFileAtomically(const std::filesystem::path& path, std::string_view bytes);
 Checkpoint ReadCheckpoint(const std::filesystem::path& path);
 
 // The checkpoints of one run: DIR/checkpoints/ckpt-<step, 12 digits>.bin. Files with other names,

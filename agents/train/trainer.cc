@@ -33,7 +33,15 @@ constexpr const char* kConfigFile = "config.yaml";
 constexpr const char* kProgressFile = "progress.csv";
 constexpr const char* kEpisodesFile = "episodes.csv";
 constexpr const char* kEvalFile = "eval.csv";
-constexpr int kRecentEpisodes = 10;  // "recent return": the mean of the last 10 episodes
+constexpr int kRecentEpisodes = 10;
+constexpr const char* kWriteProbe = ".mnemo-write-probe";
+
+// No entry but, possibly, the write probe of CheckOutputDirectory.
+bool EmptyApartFromProbe(const fs::path& dir) {
+  for (const fs::directory_entry& e : fs::directory_iterator(dir))
+    if (e.path().filename() != kWriteProbe) return false;
+  return true;
+}  // "recent return": the mean of the last 10 episodes
 
 // SplitMix64's finaliser: decorrelates the streams of nearby seeds (seed s, stream k+1 and seed
 // s+1, stream k would otherwise start identical engines).
@@ -332,7 +340,7 @@ void CheckOutputDirectory(const TrainRunOptions& run) {
     if (!fs::is_directory(status))
       throw InvalidArgument(
           fmt::format("--out: {} exists and is not a directory", run.out_dir.string()));
-    if (!run.resume && !run.force && !fs::is_empty(run.out_dir, ec))
+    if (!run.resume && !run.force && !EmptyApartFromProbe(run.out_dir))
       throw InvalidArgument(fmt::format(
           "--out: {} is not empty (use --resume to continue the run in it, or --force to replace "
           "it)",
@@ -345,8 +353,9 @@ void CheckOutputDirectory(const TrainRunOptions& run) {
       throw InvalidArgument(
           fmt::format("--out: cannot create {} ({})", run.out_dir.string(), ec.message()));
   }
-  // Writable: create and remove a probe file.
-  const fs::path probe = run.out_dir / ".mnemo-write-probe";
+  // Writable: create and remove a probe file (a left-over one, from a process killed right here,
+  // does not make the directory count as non-empty).
+  const fs::path probe = run.out_dir / kWriteProbe;
   {
     std::ofstream out(probe);
     if (!out || !(out << "probe") || !out.flush())
@@ -419,11 +428,10 @@ TrainSummary RunTraining(const TrainConfig& config, const TrainRunOptions& run) 
     summary.resumed_from = state.step;
     summary.last_checkpoint = loaded->entry.path;
   } else {
-    const std::string yaml = ToYaml(config, YamlSections::kActive, run.run_info);
-    std::ofstream out(run.out_dir / kConfigFile, std::ios::binary | std::ios::trunc);
-    if (!out || !(out << yaml) || !out.flush())
-      throw InvalidArgument(
-          fmt::format("--out: cannot write {}", (run.out_dir / kConfigFile).string()));
+    // Atomically: a run killed at any moment has either no config.yaml (it never started, and its
+    // directory counts as empty) or a whole one.
+    WriteFileAtomically(run.out_dir / kConfigFile,
+                        ToYaml(config, YamlSections::kActive, run.run_info));
   }
 
   auto resume_at = [&](std::uintmax_t bytes) -> std::optional<std::uintmax_t> {

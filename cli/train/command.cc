@@ -87,7 +87,9 @@ int RunTrain(const TrainArgs& a, CLI::App& cmd) {
       run.resume = true;
       const fs::path config_path = run.out_dir / "config.yaml";
       if (!fs::exists(config_path))
-        Fail(fmt::format("--resume: {} is missing: not a run directory", config_path.string()),
+        Fail(fmt::format("--resume: {} is missing: not a run directory (a run killed before it "
+                         "wrote its config.yaml never started: run its command again)",
+                         config_path.string()),
              cli::kExitUsage);
       agents::LoadYamlFileInto(config, config_path);
       config.Validate();

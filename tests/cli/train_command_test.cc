@@ -118,12 +118,25 @@ TEST(TrainCommand, KilledFromOutsideAtAnyMomentResumesExactly) {
   const fs::path reference = FreshDir("outside_reference");
   const RunResult full = RunMnemo(ShortRun("td3", true, reference), RunOptions().Timeout(120));
   ASSERT_TRUE(full.Exited() && full.exit_code == 0) << full.Describe() << full.err;
-  for (double seconds : {0.05, 0.4, 0.9}) {
+  for (double seconds : {0.002, 0.05, 0.4, 0.9}) {
     const fs::path killed = FreshDir("outside_killed");
     RunOptions kill = RunOptions().Timeout(seconds);
     kill.timeout_signal = SIGKILL;
     const RunResult first = RunMnemo(ShortRun("td3", true, killed), kill);
     ASSERT_TRUE(first.started);
+    if (!fs::exists(killed / "config.yaml")) {
+      // Killed before the run started (config.yaml is written first, atomically): --resume says
+      // so, and the original command, run again, is accepted (the directory counts as empty).
+      const RunResult resume =
+          RunMnemo({"train", "--resume", killed.string(), "--quiet"}, RunOptions().Timeout(60));
+      EXPECT_EQ(resume.exit_code, 2) << resume.err;
+      EXPECT_NE(resume.err.find("never started"), std::string::npos) << resume.err;
+      const RunResult again = RunMnemo(ShortRun("td3", true, killed), RunOptions().Timeout(120));
+      ASSERT_TRUE(again.Exited() && again.exit_code == 0)
+          << "killed after " << seconds << " s, run again: " << again.Describe() << again.err;
+      ExpectSameRunFiles(reference, killed);
+      continue;
+    }
     const RunResult resumed =
         RunMnemo({"train", "--resume", killed.string(), "--quiet"}, RunOptions().Timeout(120));
     ASSERT_TRUE(resumed.Exited() && resumed.exit_code == 0)
