@@ -40,6 +40,21 @@ double MeanEpisodeReturn(envs::Env& env, int episodes, std::uint64_t first_seed,
   return total / episodes;
 }
 
+// The mean return of uniform-random actions over `episodes` episodes with seeds first_seed, … (the
+// baseline a learning check must beat), drawn from Rng(12345).
+inline double UniformRandomPolicyReturn(const std::string& env_id,
+                                        int episodes,
+                                        std::uint64_t first_seed) {
+  std::unique_ptr<envs::Env> env = envs::Make(env_id);
+  Rng rng(12345);
+  const Eigen::VectorXd low = env->action_space().low(), high = env->action_space().high();
+  return MeanEpisodeReturn(*env, episodes, first_seed,
+                           [&](const Eigen::VectorXd&, Eigen::VectorXd& a) {
+                             for (Eigen::Index j = 0; j < a.size(); ++j)
+                               a[j] = rng.Uniform(low[j], high[j]);
+                           });
+}
+
 struct LearningCurve {
   double random_return = 0.0;  // the uniform-random policy on the evaluation episodes
   std::vector<std::pair<int, double>> evals;  // (step, mean deterministic return)

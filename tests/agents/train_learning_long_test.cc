@@ -19,6 +19,7 @@
 #include "agents/train/trainer.h"
 #include "core/rng.h"
 #include "envs/registry.h"
+#include "tests/agents/learning_loop.h"
 
 namespace mnemo::agents {
 namespace {
@@ -26,21 +27,7 @@ namespace {
 namespace fs = std::filesystem;
 
 double RandomReturn(const TrainConfig& config) {
-  std::unique_ptr<envs::Env> env = envs::Make(config.env_id);
-  Rng rng(12345);
-  const Eigen::VectorXd low = env->action_space().low(), high = env->action_space().high();
-  Eigen::VectorXd action(low.size());
-  double total = 0.0;
-  for (int e = 0; e < config.eval_episodes; ++e) {
-    env->Reset(config.EvalSeed() + static_cast<std::uint64_t>(e));
-    for (;;) {
-      for (Eigen::Index j = 0; j < action.size(); ++j) action[j] = rng.Uniform(low[j], high[j]);
-      const envs::StepResult r = env->Step(action);
-      total += r.reward;
-      if (r.terminated || r.truncated) break;
-    }
-  }
-  return total / config.eval_episodes;
+  return testing::UniformRandomPolicyReturn(config.env_id, config.eval_episodes, config.EvalSeed());
 }
 
 // Trains and returns (final evaluation, random return); prints eval.csv.
