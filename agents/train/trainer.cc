@@ -100,25 +100,30 @@ struct IntervalSums {
     return n > 0 ? sum / static_cast<double>(n) : std::numeric_limits<double>::quiet_NaN();
   }
 
-  // key value lines for the checkpoint, and back.
+  // Every member, once, by its checkpoint key (Save and LoopState::Decode use this list).
+  static constexpr std::pair<const char*, std::int64_t IntervalSums::*> kCounts[] = {
+      {"updates", &IntervalSums::updates},
+      {"actor_updates", &IntervalSums::actor_updates},
+      {"mnemo_updates", &IntervalSums::mnemo_updates},
+      {"episodes", &IntervalSums::episodes}};
+  static constexpr std::pair<const char*, double IntervalSums::*> kSums[] = {
+      {"qf1_loss", &IntervalSums::qf1_loss},
+      {"qf2_loss", &IntervalSums::qf2_loss},
+      {"qf1_mean", &IntervalSums::qf1_mean},
+      {"qf2_mean", &IntervalSums::qf2_mean},
+      {"actor_loss", &IntervalSums::actor_loss},
+      {"beta", &IntervalSums::beta},
+      {"lambda", &IntervalSums::lambda},
+      {"distance", &IntervalSums::distance},
+      {"fused_var", &IntervalSums::fused_var},
+      {"inst_var", &IntervalSums::inst_var},
+      {"episode_return", &IntervalSums::episode_return},
+      {"episode_length", &IntervalSums::episode_length}};
+
+  // key value lines for the checkpoint ("sum.<key>").
   void Save(std::map<std::string, std::string>& kv) const {
-    kv["sum.updates"] = std::to_string(updates);
-    kv["sum.actor_updates"] = std::to_string(actor_updates);
-    kv["sum.mnemo_updates"] = std::to_string(mnemo_updates);
-    kv["sum.episodes"] = std::to_string(episodes);
-    const std::pair<const char*, double> values[] = {{"qf1_loss", qf1_loss},
-                                                     {"qf2_loss", qf2_loss},
-                                                     {"qf1_mean", qf1_mean},
-                                                     {"qf2_mean", qf2_mean},
-                                                     {"actor_loss", actor_loss},
-                                                     {"beta", beta},
-                                                     {"lambda", lambda},
-                                                     {"distance", distance},
-                                                     {"fused_var", fused_var},
-                                                     {"inst_var", inst_var},
-                                                     {"episode_return", episode_return},
-                                                     {"episode_length", episode_length}};
-    for (const auto& [k, v] : values) kv[std::string("sum.") + k] = Hex(v);
+    for (const auto& [k, m] : kCounts) kv[std::string("sum.") + k] = std::to_string(this->*m);
+    for (const auto& [k, m] : kSums) kv[std::string("sum.") + k] = Hex(this->*m);
   }
 };
 
@@ -179,22 +184,8 @@ struct LoopState {
       for (std::string item; std::getline(list, item, ',');)
         s.recent_returns.push_back(FromHex(item, "recent_returns"));
     }
-    s.sums.updates = integer("sum.updates");
-    s.sums.actor_updates = integer("sum.actor_updates");
-    s.sums.mnemo_updates = integer("sum.mnemo_updates");
-    s.sums.episodes = integer("sum.episodes");
-    s.sums.qf1_loss = real("sum.qf1_loss");
-    s.sums.qf2_loss = real("sum.qf2_loss");
-    s.sums.qf1_mean = real("sum.qf1_mean");
-    s.sums.qf2_mean = real("sum.qf2_mean");
-    s.sums.actor_loss = real("sum.actor_loss");
-    s.sums.beta = real("sum.beta");
-    s.sums.lambda = real("sum.lambda");
-    s.sums.distance = real("sum.distance");
-    s.sums.fused_var = real("sum.fused_var");
-    s.sums.inst_var = real("sum.inst_var");
-    s.sums.episode_return = real("sum.episode_return");
-    s.sums.episode_length = real("sum.episode_length");
+    for (const auto& [k, m] : IntervalSums::kCounts) s.sums.*m = integer(std::string("sum.") + k);
+    for (const auto& [k, m] : IntervalSums::kSums) s.sums.*m = real(std::string("sum.") + k);
     s.progress_bytes = static_cast<std::uintmax_t>(integer("bytes.progress"));
     s.episodes_bytes = static_cast<std::uintmax_t>(integer("bytes.episodes"));
     s.eval_bytes = static_cast<std::uintmax_t>(integer("bytes.eval"));

@@ -14,31 +14,14 @@
 
 #include "core/errors.h"
 #include "core/rng.h"
+#include "tests/agents/scratch_dir.h"
 
 namespace mnemo::agents {
 namespace {
 
 namespace fs = std::filesystem;
 
-// A fresh directory under the test temp dir, removed at the end.
-class ScratchDir {
- public:
-  explicit ScratchDir(const std::string& name)
-      : path_(fs::path(::testing::TempDir()) /
-              ("mnemo_ckpt_" + name + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::permissions(path_, fs::perms::owner_all, fs::perm_options::add, ec);
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using testing::ScratchDir;
 
 std::string ReadBytes(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -70,7 +53,7 @@ struct Counter {
 };
 
 TEST(Checkpoint, RoundTripKeepsEverySectionAndItsOrder) {
-  ScratchDir dir("roundtrip");
+  ScratchDir dir("ckpt_roundtrip");
   Checkpoint c = SmallCheckpoint();
   Rng rng(7);
   rng.Uniform01();
@@ -125,7 +108,7 @@ TEST(Checkpoint, EverySingleByteCorruptionIsDetected) {
 }
 
 TEST(Checkpoint, TruncationAtEveryLengthIsDetected) {
-  ScratchDir dir("truncate");
+  ScratchDir dir("ckpt_truncate");
   const std::string image = EncodeCheckpoint(SmallCheckpoint());
   const fs::path path = dir.path() / "t.bin";
   for (std::size_t n = 0; n < image.size(); ++n) {
@@ -167,7 +150,7 @@ TEST(Checkpoint, ErrorsSayWhatIsWrong) {
 }
 
 TEST(Checkpoint, WriteReplacesTheOldFileAndLeavesNoTemporary) {
-  ScratchDir dir("replace");
+  ScratchDir dir("ckpt_replace");
   const fs::path path = dir.path() / "c.bin";
   Checkpoint first;
   first.Add("loop", "one");
@@ -197,7 +180,7 @@ void ExpectWriteFails(const fs::path& path, const std::string& reason) {
 }
 
 TEST(Checkpoint, WriteIntoUnwritableDirectoryThrowsNamingThePath) {
-  ScratchDir dir("unwritable");
+  ScratchDir dir("ckpt_unwritable");
   // a "directory" that is a regular file: fails for every user, root included
   WriteBytes(dir.path() / "file", "x");
   ExpectWriteFails(dir.path() / "file" / "c.bin", "Not a directory");
@@ -222,7 +205,7 @@ TEST(CheckpointDirectory, NamesCheckpointsByTwelveDigitStep) {
 }
 
 TEST(CheckpointDirectory, LatestIgnoresTemporaryAndForeignFiles) {
-  ScratchDir dir("latest_tmp");
+  ScratchDir dir("ckpt_latest_tmp");
   CheckpointDirectory d(dir.path());
   EXPECT_FALSE(d.Latest().has_value());  // no directory yet
   Checkpoint c;
@@ -242,7 +225,7 @@ TEST(CheckpointDirectory, LatestIgnoresTemporaryAndForeignFiles) {
 }
 
 TEST(CheckpointDirectory, LatestSkipsACorruptNewestFileAndReportsIt) {
-  ScratchDir dir("latest_corrupt");
+  ScratchDir dir("ckpt_latest_corrupt");
   CheckpointDirectory d(dir.path());
   for (std::int64_t step : {100, 200, 300}) {
     Checkpoint c;
@@ -262,7 +245,7 @@ TEST(CheckpointDirectory, LatestSkipsACorruptNewestFileAndReportsIt) {
 }
 
 TEST(CheckpointDirectory, PruneKeepsTheNewest) {
-  ScratchDir dir("prune");
+  ScratchDir dir("ckpt_prune");
   CheckpointDirectory d(dir.path());
   for (std::int64_t step : {5, 1000, 20, 300}) {
     Checkpoint c;

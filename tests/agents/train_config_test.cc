@@ -14,33 +14,14 @@
 #include "agents/train/config.h"
 #include "core/errors.h"
 #include "envs/registry.h"
+#include "tests/agents/scratch_dir.h"
 
 namespace mnemo::agents {
 namespace {
 
 namespace fs = std::filesystem;
 
-class ScratchDir {
- public:
-  explicit ScratchDir(const std::string& name)
-      : path_(fs::path(::testing::TempDir()) /
-              ("mnemo_config_" + name + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  fs::path Write(const std::string& name, const std::string& text) const {
-    std::ofstream(path_ / name) << text;
-    return path_ / name;
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using testing::ScratchDir;
 
 // The error message of f(), or "no error".
 template <class F>
@@ -233,7 +214,7 @@ const char* kTestPreset =
     "    total_steps: 1000\n";
 
 TEST(TrainConfig, PrecedenceIsBaseThenPresetThenFileThenSetThenFlags) {
-  ScratchDir dir("precedence");
+  ScratchDir dir("config_precedence");
   dir.Write("td3.yaml", kTestPreset);
   const fs::path file =
       dir.Write("run.yaml", "td3:\n  tau: 0.2\n  noise_clip: 0.4\ntrain:\n  total_steps: 5000\n");
@@ -264,7 +245,7 @@ TEST(TrainConfig, PrecedenceIsBaseThenPresetThenFileThenSetThenFlags) {
 }
 
 TEST(TrainConfig, FileErrorsNameFileLineKeyAndValue) {
-  ScratchDir dir("file_errors");
+  ScratchDir dir("config_file_errors");
   const fs::path bad_range =
       dir.Write("a.yaml", "train:\n  total_steps: 100000\ntd3:\n  gamma: 1.5\n");
   TrainConfigRequest r;
@@ -444,7 +425,7 @@ TEST(TrainConfig, NamedPresetIsRefusedForAnotherEnv) {
 }
 
 TEST(TrainConfig, PresetFileErrorsNameFileAndEntry) {
-  ScratchDir dir("preset_errors");
+  ScratchDir dir("config_preset_errors");
   const fs::path no_provenance = dir.Write("td3.yaml", "Pendulum-v1:\n  td3:\n    gamma: 0.9\n");
   EXPECT_EQ(
       ErrorOf([&] { LoadPresetFile(Algo::kTd3, no_provenance); }),
