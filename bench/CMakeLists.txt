@@ -1,5 +1,6 @@
-# Google Benchmark suites: figures go in the README, never in timed tests.
-file(GLOB _benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cc)
+#Google Benchmark suites : figures go in the README, never in timed tests.
+file(GLOB _benches CONFIGURE_DEPENDS ${
+  CMAKE_CURRENT_SOURCE_DIR}/*_bench.cc)
 foreach(_src IN LISTS _benches)
   get_filename_component(_name ${_src} NAME_WE)
   add_executable(${_name} ${_src})
@@ -11,6 +12,9 @@ foreach(_src IN LISTS _benches)
     target_link_libraries(${_name} PRIVATE mnemo::reference benchmark::benchmark benchmark::benchmark_main)
   endif()
 endforeach()
+# mnemo_bench is the one executable of the agents' benchmarks: the Mnemo operators and the TD3
+# update (td3_bench.cc, also built alone as td3_bench for bench/run_td3_comparison.sh).
+target_sources(mnemo_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/td3_bench.cc)
 
 # Optional: nn_bench with Eigen's products handed to OpenBLAS (EIGEN_USE_BLAS), to compare Eigen's
 # own GEMM with OpenBLAS's at the TD3 update's shapes. Needs libopenblas (Debian libopenblas-dev);

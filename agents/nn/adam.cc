@@ -41,21 +41,38 @@ void Adam::Step(Eigen::Ref<Eigen::VectorXf> params,
   MNEMO_CHECK(params.size() == m_.size() && grads.size() == m_.size())
       << "Adam::Step: " << params.size() << " params, " << grads.size() << " grads, state for "
       << m_.size();
+  Apply(Advance(), params, grads, 0, m_.size());
+}
+
+Adam::StepScalars Adam::Advance() {
   ++step_;  // t ← t + 1
   const double t = static_cast<double>(step_);
   const double c1 = 1.0 - std::pow(options_.beta1, t);  // c₁ = 1 − β₁ᵗ
   const double c2 = 1.0 - std::pow(options_.beta2, t);  // c₂ = 1 − β₂ᵗ
-  const float neg_step = static_cast<float>(-(options_.learning_rate / c1));  // −s = −lr/c₁
-  const float c2_sqrt = static_cast<float>(std::sqrt(c2));                    // √c₂
-  const float b1 = static_cast<float>(options_.beta1);
-  const float one_minus_b1 = static_cast<float>(1.0 - options_.beta1);
-  const float b2 = static_cast<float>(options_.beta2);
-  const float one_minus_b2 = static_cast<float>(1.0 - options_.beta2);
-  const float eps = static_cast<float>(options_.eps);
+  StepScalars k;
+  k.neg_step = static_cast<float>(-(options_.learning_rate / c1));  // −s = −lr/c₁
+  k.c2_sqrt = static_cast<float>(std::sqrt(c2));                    // √c₂
+  k.b1 = static_cast<float>(options_.beta1);
+  k.one_minus_b1 = static_cast<float>(1.0 - options_.beta1);
+  k.b2 = static_cast<float>(options_.beta2);
+  k.one_minus_b2 = static_cast<float>(1.0 - options_.beta2);
+  k.eps = static_cast<float>(options_.eps);
+  return k;
+}
+
+void Adam::Apply(const StepScalars& k,
+                 Eigen::Ref<Eigen::VectorXf> params,
+                 const Eigen::Ref<const Eigen::VectorXf>& grads,
+                 Eigen::Index begin,
+                 Eigen::Index end) {
+  MNEMO_CHECK(params.size() == m_.size() && grads.size() == m_.size() && 0 <= begin &&
+              begin <= end && end <= m_.size())
+      << "Adam::Apply: entries [" << begin << ", " << end << ") of " << params.size() << " params, "
+      << grads.size() << " grads, state for " << m_.size();
   // m ← m β₁ + (1 − β₁) g;  v ← v β₂ + ((1 − β₂) g) g;  θ ← θ + (−s m) / (√v/√c₂ + ε)
-  elementwise::AdamUpdate(params.data(), grads.data(), m_.data(), v_.data(),
-                          static_cast<std::size_t>(m_.size()), b1, one_minus_b1, b2, one_minus_b2,
-                          neg_step, c2_sqrt, eps);
+  elementwise::AdamUpdate(params.data() + begin, grads.data() + begin, m_.data() + begin,
+                          v_.data() + begin, static_cast<std::size_t>(end - begin), k.b1,
+                          k.one_minus_b1, k.b2, k.one_minus_b2, k.neg_step, k.c2_sqrt, k.eps);
 }
 
 void Adam::Step(Mlp& net) {

@@ -39,6 +39,23 @@ class Adam {
   void Step(Eigen::Ref<Eigen::VectorXf> params, const Eigen::Ref<const Eigen::VectorXf>& grads);
   void Step(Mlp& net);
 
+  // The same step in two parts, for threads that share it (TD3Options::threads = 2): Advance
+  // does t ← t + 1 and returns the step's float scalars; Apply updates the entries [begin, end)
+  // of θ, m and v with them. Step = Apply(Advance(), …) on every entry; the update is per entry,
+  // so any split into ranges gives Step's bits.
+  struct StepScalars {
+    float b1, one_minus_b1, b2, one_minus_b2;  // β₁, 1 − β₁, β₂, 1 − β₂
+    float neg_step;                            // −s = −lr / c₁
+    float c2_sqrt;                             // √c₂
+    float eps;                                 // ε
+  };
+  StepScalars Advance();
+  void Apply(const StepScalars& k,
+             Eigen::Ref<Eigen::VectorXf> params,
+             const Eigen::Ref<const Eigen::VectorXf>& grads,
+             Eigen::Index begin,
+             Eigen::Index end);
+
   const AdamOptions& options() const { return options_; }
   // For schedules (e.g. PPO's annealed lr); validated.
   void set_learning_rate(double lr);

@@ -13,8 +13,12 @@ namespace {
 
 using Eigen::Index;
 
-MatrixMap View(Eigen::VectorXf& storage, Index rows, Index cols) {
-  return {storage.data(), rows, cols};
+// Columns [begin, end) of a rows × B matrix stored in `storage` (contiguous: column-major).
+MatrixMap Columns(Eigen::VectorXf& storage, Index rows, Index begin, Index end) {
+  return {storage.data() + rows * begin, rows, end - begin};
+}
+ConstMatrixMap ConstColumns(const Eigen::VectorXf& storage, Index rows, Index begin, Index end) {
+  return {storage.data() + rows * begin, rows, end - begin};
 }
 
 }  // namespace
@@ -70,10 +74,10 @@ Mlp::Mlp(MlpOptions options) : options_(std::move(options)) {
     b_offset_.push_back(offset);
     offset += widths[l + 1];
   }
-  max_width_ = *std::max_element(widths.begin(), widths.end());
   params_ = Eigen::VectorXf::Zero(offset);
   grads_ = Eigen::VectorXf::Zero(offset);
   act_.resize(in_.size());
+  delta_.resize(in_.size());
   if (options_.head == OutputHead::kScaledTanh) {
     const Index n = options_.output_dim;
     centre_.resize(n);
@@ -96,80 +100,116 @@ void Mlp::EnsureCapacity(Index batch) {
   x_.resize(Index{input_dim()} * batch);
   for (int l = 0; l < num_layers(); ++l) act_[l].resize(Index{out_[l]} * batch);
   if (options_.head == OutputHead::kScaledTanh) tanh_.resize(Index{output_dim()} * batch);
-  grad_a_.resize(Index{max_width_} * batch);
-  grad_b_.resize(Index{max_width_} * batch);
+  for (int l = 0; l < num_layers(); ++l) delta_[l].resize(Index{out_[l]} * batch);
   dx_.resize(Index{input_dim()} * batch);
   ones_ = Eigen::VectorXf::Ones(batch);
 }
 
 ConstMatrixMap Mlp::Forward(const Eigen::Ref<const Eigen::MatrixXf>& x) {
-  MNEMO_CHECK(x.rows() == input_dim())
-      << "Mlp::Forward: x has " << x.rows() << " rows, expected " << input_dim();
-  MNEMO_CHECK(x.cols() >= 1) << "Mlp::Forward: empty batch";
-  const Index batch = x.cols();
+  PrepareBatch(x.cols());
+  ForwardColumns(x, 0, x.cols(), gemm_);
+  return output();
+}
+
+void Mlp::PrepareBatch(Index batch) {
+  MNEMO_CHECK(batch >= 1) << "Mlp::Forward: empty batch";
   EnsureCapacity(batch);
   batch_ = batch;
-  MatrixMap input = View(x_, input_dim(), batch);
-  input = x;  // kept for dL/dW₀ = δ₀ xᵀ
+}
+
+void Mlp::ForwardColumns(const Eigen::Ref<const Eigen::MatrixXf>& x,
+                         Index begin,
+                         Index end,
+                         GemmWorkspace& ws) {
+  MNEMO_CHECK(x.rows() == input_dim())
+      << "Mlp::Forward: x has " << x.rows() << " rows, expected " << input_dim();
+  MNEMO_CHECK(x.cols() == batch_ && 0 <= begin && begin <= end && end <= batch_)
+      << "Mlp::ForwardColumns: columns [" << begin << ", " << end << ") of a " << x.cols()
+      << "-column input, prepared batch " << batch_;
+  if (begin == end) return;
+  Columns(x_, input_dim(), begin, end) = x.middleCols(begin, end - begin);  // for dL/dW₀ = δ₀ xᵀ
   const int last = num_layers() - 1;
   for (int l = 0; l <= last; ++l) {
-    ConstMatrixMap h_prev = l == 0 ? ConstMatrixMap(x_.data(), in_[0], batch)
-                                   : ConstMatrixMap(act_[l - 1].data(), in_[l], batch);
+    ConstMatrixMap h_prev = ConstColumns(l == 0 ? x_ : act_[l - 1], in_[l], begin, end);
     const bool scaled_head = l == last && options_.head == OutputHead::kScaledTanh;
     // z_l = W_l h_{l−1} + b_l (the head's z goes to tanh_, its output a to act_)
-    MatrixMap z = View(scaled_head ? tanh_ : act_[l], out_[l], batch);
-    LinearForward(weight(l), bias(l), h_prev, z, gemm_);
+    MatrixMap z = Columns(scaled_head ? tanh_ : act_[l], out_[l], begin, end);
+    LinearForward(weight(l), bias(l), h_prev, z, ws);
     if (l < last) {
       ActivateInPlace(options_.activation, z);  // h_l = act(z_l)
     } else if (options_.head == OutputHead::kTanh) {
       ActivateInPlace(Activation::kTanh, z);  // y = tanh z
     } else if (scaled_head) {
       ScaledTanhForward(centre_, half_range_, low_, high_, z,
-                        View(act_[l], out_[l], batch));  // y = c + r tanh z
+                        Columns(act_[l], out_[l], begin, end));  // y = c + r tanh z
     }
   }
-  return output();
 }
 
 void Mlp::Backward(const Eigen::Ref<const Eigen::MatrixXf>& dy,
                    ParamGrad param_grad,
                    bool want_input_grad) {
   MNEMO_CHECK(batch_ >= 1) << "Mlp::Backward before Forward";
+  if (param_grad == ParamGrad::kSkip && !want_input_grad) return;
+  BackwardColumns(dy, 0, batch_, want_input_grad, gemm_);
+  ParamGradPart(0, 1, param_grad, gemm_);
+}
+
+void Mlp::BackwardColumns(const Eigen::Ref<const Eigen::MatrixXf>& dy,
+                          Index begin,
+                          Index end,
+                          bool want_input_grad,
+                          GemmWorkspace& ws) {
+  MNEMO_CHECK(batch_ >= 1) << "Mlp::Backward before Forward";
   MNEMO_CHECK(dy.rows() == output_dim() && dy.cols() == batch_)
       << "Mlp::Backward: dy is " << dy.rows() << "×" << dy.cols() << ", expected " << output_dim()
       << "×" << batch_;
-  if (param_grad == ParamGrad::kSkip && !want_input_grad) return;
+  MNEMO_CHECK(0 <= begin && begin <= end && end <= batch_)
+      << "Mlp::BackwardColumns: columns [" << begin << ", " << end << ") of " << batch_;
+  if (begin == end) return;
+  const int last = num_layers() - 1;
+  // δ_L = dL/dz_L from dL/dy through the head.
+  MatrixMap delta = Columns(delta_[last], output_dim(), begin, end);
+  delta = dy.middleCols(begin, end - begin);
+  if (options_.head == OutputHead::kTanh) {
+    ActivationBackwardInPlace(Activation::kTanh, Columns(act_[last], output_dim(), begin, end),
+                              delta);
+  } else if (options_.head == OutputHead::kScaledTanh) {
+    ScaledTanhBackwardInPlace(half_range_, Columns(tanh_, output_dim(), begin, end), delta);
+  }
+  for (int l = last; l >= 1; --l) {
+    // dL/dh_{l−1} = W_lᵀ δ_l, then δ_{l−1} = dL/dh_{l−1} ⊙ act'(h_{l−1})
+    MatrixMap g = Columns(delta_[l - 1], in_[l], begin, end);
+    LinearInputGrad(weight(l), Columns(delta_[l], out_[l], begin, end), g, ws);
+    ActivationBackwardInPlace(options_.activation, Columns(act_[l - 1], in_[l], begin, end), g);
+  }
+  if (want_input_grad)  // dL/dx = W_0ᵀ δ_0
+    LinearInputGrad(weight(0), Columns(delta_[0], out_[0], begin, end),
+                    Columns(dx_, in_[0], begin, end), ws);
+}
+
+std::pair<Index, Index> Mlp::PartRows(Index rows, int part, int parts) {
+  if (parts == 1 || rows < kMinSplitRows)
+    return part == 0 ? std::pair<Index, Index>{0, rows} : std::pair<Index, Index>{rows, rows};
+  // Boundaries on multiples of 16 rows (whole SIMD vectors of the products' row panels).
+  auto boundary = [&](int p) { return p == parts ? rows : rows * p / parts / 16 * 16; };
+  return {boundary(part), boundary(part + 1)};
+}
+
+void Mlp::ParamGradPart(int part, int parts, ParamGrad param_grad, GemmWorkspace& ws) {
+  MNEMO_CHECK(parts >= 1 && 0 <= part && part < parts)
+      << "Mlp::ParamGradPart: part " << part << " of " << parts;
+  if (param_grad == ParamGrad::kSkip) return;
   const Index batch = batch_;
   const bool accumulate = param_grad == ParamGrad::kAccumulate;
-  const int last = num_layers() - 1;
-
-  // δ_L = dL/dz_L from dL/dy through the head.
-  MatrixMap delta = View(grad_a_, output_dim(), batch);
-  delta = dy;
-  if (options_.head == OutputHead::kTanh) {
-    ActivationBackwardInPlace(Activation::kTanh, View(act_[last], output_dim(), batch), delta);
-  } else if (options_.head == OutputHead::kScaledTanh) {
-    ScaledTanhBackwardInPlace(half_range_, View(tanh_, output_dim(), batch), delta);
-  }
-
-  Eigen::VectorXf* delta_store = &grad_a_;
-  Eigen::VectorXf* next_store = &grad_b_;
-  for (int l = last; l >= 0; --l) {
-    ConstMatrixMap d(delta_store->data(), out_[l], batch);
-    ConstMatrixMap h_prev = l == 0 ? ConstMatrixMap(x_.data(), in_[0], batch)
-                                   : ConstMatrixMap(act_[l - 1].data(), in_[l], batch);
-    if (param_grad != ParamGrad::kSkip)  // dL/dW_l = δ_l h_{l−1}ᵀ, dL/db_l = δ_l 1
-      LinearParamGrad(d, h_prev, ones_.head(batch), accumulate, weight_grad(l), bias_grad(l),
-                      gemm_);
-    if (l == 0) {
-      if (want_input_grad) LinearInputGrad(weight(0), d, View(dx_, in_[0], batch), gemm_);
-      break;
-    }
-    // dL/dh_{l−1} = W_lᵀ δ_l, then δ_{l−1} = dL/dh_{l−1} ⊙ act'(h_{l−1})
-    MatrixMap g = View(*next_store, in_[l], batch);
-    LinearInputGrad(weight(l), d, g, gemm_);
-    ActivationBackwardInPlace(options_.activation, h_prev, g);
-    std::swap(delta_store, next_store);
+  for (int l = 0; l < num_layers(); ++l) {
+    const auto [r0, r1] = PartRows(out_[l], part, parts);
+    if (r0 == r1) continue;
+    // dL/dW_l = δ_l h_{l−1}ᵀ, dL/db_l = δ_l 1, rows [r0, r1)
+    ConstMatrixMap d(delta_[l].data(), out_[l], batch);
+    ConstMatrixMap h_prev = ConstColumns(l == 0 ? x_ : act_[l - 1], in_[l], 0, batch);
+    LinearParamGrad(d.middleRows(r0, r1 - r0), h_prev, ones_.head(batch), accumulate,
+                    weight_grad(l).middleRows(r0, r1 - r0), bias_grad(l).segment(r0, r1 - r0), ws);
   }
 }
 

@@ -20,6 +20,7 @@
 #include <Eigen/Core>
 #include <iosfwd>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "agents/nn/gemm.h"
@@ -93,6 +94,39 @@ class Mlp {
   // dL/dx of the last Backward that asked for it (input_dim × B).
   ConstMatrixMap input_grad() const { return {dx_.data(), input_dim(), batch_}; }
 
+  // The same passes split between two threads that share this network (TD3Options::threads = 2).
+  // The samples of a minibatch are independent in the forward pass and in the backward pass down
+  // to δ_l = dL/dz_l, so there each thread takes a range of COLUMNS; dL/dθ sums over the samples,
+  // so there each thread takes a range of ROWS of every dW_l and db_l, each entry still summed
+  // over all B samples. Each thread passes its own GemmWorkspace. On the SIMD GEMM paths a
+  // product forms each entry of its result by the same sum whatever the row or column range
+  // (gemm.h: the order depends on the inner dimension alone), and the element-wise steps are
+  // per entry, so the split passes give Forward's and Backward's bits
+  // (tests/agents/nn_mlp_test.cc).
+  //   PrepareBatch(B)  once, on one thread, before the ranged calls of a batch of B samples;
+  //   ForwardColumns   columns [begin, end) of Forward(x), x the whole input_dim × B;
+  //   BackwardColumns  columns [begin, end) of δ_l for every layer, and of dL/dx when asked, for
+  //                    dy the whole output_dim × B (after a Forward of every column);
+  //   ParamGradPart    once every column's δ is in: part `part` of `parts` row ranges of every
+  //                    dW_l and db_l (a layer narrower than kMinSplitRows goes whole to part 0).
+  // Forward and Backward are these calls on the whole batch with the network's own workspace.
+  static constexpr int kMinSplitRows = 64;
+  void PrepareBatch(Eigen::Index batch);
+  void ForwardColumns(const Eigen::Ref<const Eigen::MatrixXf>& x,
+                      Eigen::Index begin,
+                      Eigen::Index end,
+                      GemmWorkspace& ws);
+  void BackwardColumns(const Eigen::Ref<const Eigen::MatrixXf>& dy,
+                       Eigen::Index begin,
+                       Eigen::Index end,
+                       bool want_input_grad,
+                       GemmWorkspace& ws);
+  void ParamGradPart(int part, int parts, ParamGrad param_grad, GemmWorkspace& ws);
+  // The rows [first, second) of a layer with `rows` outputs that ParamGradPart(part, parts) takes.
+  static std::pair<Eigen::Index, Eigen::Index> PartRows(Eigen::Index rows, int part, int parts);
+  // The network's own workspace (the one Forward and Backward use).
+  GemmWorkspace& workspace() { return gemm_; }
+
   // Copies θ from a network of the same architecture (InvalidArgument otherwise).
   void CopyParamsFrom(const Mlp& other);
   // Throws InvalidArgument("<field>.<member>: …") unless `other` has this architecture.
@@ -116,13 +150,12 @@ class Mlp {
   // Workspaces, sized for `capacity_` samples, viewed at the current `batch_`.
   Eigen::Index capacity_ = 0;
   Eigen::Index batch_ = 0;
-  Eigen::VectorXf x_;                 // copy of the input (input_dim × B)
-  std::vector<Eigen::VectorXf> act_;  // post-activation of each layer; the last is y
-  Eigen::VectorXf tanh_;              // ScaledTanh head: t = tanh z
-  Eigen::VectorXf grad_a_, grad_b_;   // ping-pong buffers for dL/d(activations)
-  Eigen::VectorXf dx_;                // dL/dx
-  Eigen::VectorXf ones_;              // 1 (B), for dL/db = δ 1
-  int max_width_ = 0;
+  Eigen::VectorXf x_;                   // copy of the input (input_dim × B)
+  std::vector<Eigen::VectorXf> act_;    // post-activation of each layer; the last is y
+  Eigen::VectorXf tanh_;                // ScaledTanh head: t = tanh z
+  std::vector<Eigen::VectorXf> delta_;  // δ_l = dL/dz_l of each layer (out_l × B)
+  Eigen::VectorXf dx_;                  // dL/dx
+  Eigen::VectorXf ones_;                // 1 (B), for dL/db = δ 1
   GemmWorkspace gemm_;
 };
 

@@ -59,8 +59,23 @@ class TD3::Worker {
   // before the abort still count.
   static constexpr int kAbort = 1 << 20;
   // The caller's steps the worker waits for, and the worker's steps the caller waits for.
-  enum MainStage : int { kTargetActionsReady = 1, kTargetsReady = 2, kActorStepped = 3 };
-  enum WorkerStage : int { kTargetCriticTwoDone = 1, kActorForwardDone = 2 };
+  enum MainStage : int {
+    kNoiseReady = 1,         // ε drawn
+    kTargetActionsHalf = 2,  // a' in the caller's columns
+    kTargetsReady = 3,       // y
+    kCriticOneStepped = 4,   // φ1 stepped (the actor step reads Q1 at its new parameters)
+    kActionGradReady = 5,    // dL/da (after the transform)
+    kActorDeltasHalf = 6,    // the actor's δ_l in the caller's columns
+    kActorGradHalf = 7,      // dL/dθ in the caller's rows
+  };
+  enum WorkerStage : int {
+    kTargetActionsHalfDone = 1,  // a' in the worker's columns
+    kTargetCriticTwoDone = 2,    // Q2'(s', a')
+    kActionGradHalfDone = 3,     // ∂Q1/∂a in the worker's columns
+    kActorDeltasHalfDone = 4,    // the actor's δ_l in the worker's columns
+    kActorGradHalfDone = 5,      // dL/dθ in the worker's rows
+    kActorAdamHalfDone = 6,      // the worker's entries of θ stepped
+  };
 
   std::atomic<int> main_stage{0};
   std::atomic<int> worker_stage{0};
@@ -98,7 +113,10 @@ class TD3::Worker {
   }
 
   // Waits until `stage` has reached `value` (true) or the other side aborted before (false).
+  // Spins a little first: the other side is usually microseconds away, and waking a sleeping
+  // thread costs tens of microseconds on a virtual machine (~0.1 ms per update here).
   [[nodiscard]] static bool WaitFor(std::atomic<int>& stage, int value) {
+    SpinWhile([&] { return Pending(stage.load(std::memory_order_acquire), value); });
     for (;;) {
       const int v = stage.load(std::memory_order_acquire);
       if ((v & ~kAbort) >= value) return true;
@@ -116,9 +134,21 @@ class TD3::Worker {
   }
 
  private:
+  static constexpr int kSpins = 2000;  // pause instructions: some tens of microseconds
+  static bool Pending(int v, int value) { return (v & ~kAbort) < value && (v & kAbort) == 0; }
+  template <class Pending>
+  static void SpinWhile(Pending pending) {
+    for (int i = 0; i < kSpins && pending(); ++i) {
+#if defined(__x86_64__)
+      __builtin_ia32_pause();
+#endif
+    }
+  }
+
   void Loop() {
     unsigned seen = 0;
     for (;;) {
+      SpinWhile([&] { return posted_.load(std::memory_order_acquire) == seen; });
       for (unsigned p; (p = posted_.load(std::memory_order_acquire)) == seen;)
         posted_.wait(p, std::memory_order_acquire);
       ++seen;
@@ -274,6 +304,16 @@ TD3::TD3(int obs_dim,
       net->Backward(Eigen::MatrixXf::Zero(1, b), nn::ParamGrad::kOverwrite, true);
       net->ZeroGrad();
     }
+    if (worker_.get() != nullptr) {  // the worker's workspace, through the shared networks
+      for (nn::Mlp* net : {&actor_, &actor_target_, &qf1_}) {
+        const Eigen::MatrixXf& in = net == &qf1_ ? sa : s;
+        net->PrepareBatch(b);
+        net->ForwardColumns(in, 0, b, worker_gemm_);
+        net->BackwardColumns(Eigen::MatrixXf::Zero(net->output_dim(), b), 0, b, true, worker_gemm_);
+        net->ParamGradPart(0, 1, nn::ParamGrad::kOverwrite, worker_gemm_);
+        net->ZeroGrad();
+      }
+    }
   }
 }
 
@@ -292,23 +332,53 @@ void TD3::EnsureBatch(Eigen::Index b) {
   ones_.setOnes(1, b);
 }
 
-void TD3::TargetActions(const ReplayBatch& batch, Rng& rng) {
-  const Eigen::Index b = batch.size();
-  const int act = action_dim();
+void TD3::TargetNoise(Eigen::Index b, Rng& rng) {
   // Target-policy smoothing: ε = clip(policy_noise · z, ±noise_clip) ⊙ scale (TD3 paper §5.3).
+  const int act = action_dim();
   const auto sigma = static_cast<float>(options_.policy_noise);
   const auto clip = static_cast<float>(options_.noise_clip);
   for (Eigen::Index i = 0; i < b; ++i)
     for (int j = 0; j < act; ++j)
       noise_(j, i) =
           std::clamp(sigma * static_cast<float>(rng.Normal()), -clip, clip) * bounds_.scale[j];
-  // a' = clip(μ_θ'(s') + ε, low, high), written straight into the target critics' input [s'; a'].
-  next_in_.topRows(obs_dim_) = batch.next_obs;
-  next_in_.bottomRows(act) = actor_target_.Forward(batch.next_obs) + noise_;
-  for (Eigen::Index i = 0; i < b; ++i)
+}
+
+void TD3::TargetActorColumns(const ReplayBatch& batch,
+                             Eigen::Index begin,
+                             Eigen::Index end,
+                             nn::GemmWorkspace& ws) {
+  // μ_θ'(s') in columns [begin, end), and s' into the target critics' input [s'; a'].
+  const Eigen::Index n = end - begin;
+  next_in_.topRows(obs_dim_).middleCols(begin, n) = batch.next_obs.middleCols(begin, n);
+  actor_target_.ForwardColumns(batch.next_obs, begin, end, ws);
+}
+
+void TD3::SmoothTargetActionColumns(Eigen::Index begin, Eigen::Index end) {
+  // a' = clip(μ_θ'(s') + ε, low, high), written straight into [s'; a'].
+  const int act = action_dim();
+  const Eigen::Index n = end - begin;
+  next_in_.bottomRows(act).middleCols(begin, n) =
+      actor_target_.output().middleCols(begin, n) + noise_.middleCols(begin, n);
+  for (Eigen::Index i = begin; i < end; ++i)
     for (int j = 0; j < act; ++j)
       next_in_(obs_dim_ + j, i) =
           std::clamp(next_in_(obs_dim_ + j, i), bounds_.low[j], bounds_.high[j]);
+}
+
+void TD3::ActionGradientColumns(const ReplayBatch& batch,
+                                Eigen::Index begin,
+                                Eigen::Index end,
+                                nn::GemmWorkspace& ws) {
+  // g = ∂Q1/∂a at (s, μ(s)) in columns [begin, end): DeterministicPolicyGradientAfterForward's
+  // first half (deterministic_actor_critic.cc), on the actor's last Forward.
+  const int act = action_dim();
+  const Eigen::Index n = end - begin;
+  mu_.middleCols(begin, n) = actor_.output().middleCols(begin, n);
+  actor_in_.topRows(obs_dim_).middleCols(begin, n) = batch.obs.middleCols(begin, n);
+  actor_in_.bottomRows(act).middleCols(begin, n) = mu_.middleCols(begin, n);
+  qf1_.ForwardColumns(actor_in_, begin, end, ws);
+  qf1_.BackwardColumns(ones_, begin, end, /*want_input_grad=*/true, ws);
+  action_grad_.middleCols(begin, n) = qf1_.input_grad().bottomRows(act).middleCols(begin, n);
 }
 
 void TD3::Targets(const ReplayBatch& batch) {
@@ -350,7 +420,10 @@ TD3UpdateStats TD3::Update(const ReplayBatch& batch, Rng& rng, ActionGradientTra
   if (worker_.get() != nullptr) {
     UpdateTwoThreads(batch, rng, transform, stats, sum_q, sum_sq);
   } else {
-    TargetActions(batch, rng);                     // ε, a'
+    TargetNoise(b, rng);            // ε
+    actor_target_.PrepareBatch(b);  // a'
+    TargetActorColumns(batch, 0, b, actor_target_.workspace());
+    SmoothTargetActionColumns(0, b);
     target_q_ = qf1_target_.Forward(next_in_);     // Q1'(s', a'), overwritten by y
     qf2_target_.Forward(next_in_);                 // Q2'(s', a')
     Targets(batch);                                // y
@@ -376,28 +449,40 @@ TD3UpdateStats TD3::Update(const ReplayBatch& batch, Rng& rng, ActionGradientTra
   return stats;
 }
 
-// The worker's share (see the top of td3.h); the caller's is UpdateTwoThreads. If the caller
-// aborts (an exception in its part, e.g. from the transform), the worker stops at its next wait:
-// the Polyak updates wait for the actor step, so that an exception leaves the same state as with
-// one thread (both critics stepped, no target moved).
+// The worker's share (see the top of td3.h); the caller's is UpdateTwoThreads, which says what
+// each stage means. If the caller aborts (an exception in its part, e.g. from the transform), the
+// worker stops at its next wait: the actor and the target updates wait for dL/da, so that an
+// exception leaves the same state as with one thread (both critics stepped, θ and no target moved).
 void TD3::WorkerPart() {
   Worker& w = *worker_.get();
-  qf1_.Forward(critic_in_);  // Q1(s, a) for the caller's CriticStep(0)
-  if (!Worker::WaitFor(w.main_stage, Worker::kTargetActionsReady)) return;
+  const ReplayBatch& batch = *worker_batch_;
+  const Eigen::Index b = batch.size(), c = split_;
+  TargetActorColumns(batch, c, b, worker_gemm_);  // μ_θ'(s'), while the caller draws ε
+  if (!Worker::WaitFor(w.main_stage, Worker::kNoiseReady)) return;
+  SmoothTargetActionColumns(c, b);  // a'
+  Worker::Signal(w.worker_stage, Worker::kTargetActionsHalfDone);
+  if (!Worker::WaitFor(w.main_stage, Worker::kTargetActionsHalf)) return;
   qf2_target_.Forward(next_in_);  // Q2'(s', a')
   Worker::Signal(w.worker_stage, Worker::kTargetCriticTwoDone);
-  if (worker_actor_update_) {
-    mu_ = actor_.Forward(worker_batch_->obs);  // μ_θ(s): θ does not change before the actor step
-    Worker::Signal(w.worker_stage, Worker::kActorForwardDone);
-  }
-  qf2_.Forward(critic_in_);  // Q2(s, a)
+  qf2_.Forward(critic_in_);                                                        // Q2(s, a)
+  if (worker_actor_update_) actor_.ForwardColumns(batch.obs, c, b, worker_gemm_);  // μ_θ(s)
   if (!Worker::WaitFor(w.main_stage, Worker::kTargetsReady)) return;
   CriticStep(1, worker_sum_q_, worker_sum_sq_);
-  if (worker_actor_update_) {
-    if (!Worker::WaitFor(w.main_stage, Worker::kActorStepped)) return;
-    nn::PolyakUpdate(qf1_, qf1_target_, options_.tau);  // φ1' ← τ φ1 + (1 − τ) φ1'
-    nn::PolyakUpdate(qf2_, qf2_target_, options_.tau);  // φ2' ← τ φ2 + (1 − τ) φ2'
-  }
+  if (!worker_actor_update_) return;
+  if (!Worker::WaitFor(w.main_stage, Worker::kCriticOneStepped)) return;
+  ActionGradientColumns(batch, c, b, worker_gemm_);
+  Worker::Signal(w.worker_stage, Worker::kActionGradHalfDone);
+  if (!Worker::WaitFor(w.main_stage, Worker::kActionGradReady)) return;
+  actor_.BackwardColumns(action_grad_, c, b, /*want_input_grad=*/false, worker_gemm_);
+  Worker::Signal(w.worker_stage, Worker::kActorDeltasHalfDone);
+  if (!Worker::WaitFor(w.main_stage, Worker::kActorDeltasHalf)) return;
+  actor_.ParamGradPart(1, 2, nn::ParamGrad::kOverwrite, worker_gemm_);
+  Worker::Signal(w.worker_stage, Worker::kActorGradHalfDone);
+  if (!Worker::WaitFor(w.main_stage, Worker::kActorGradHalf)) return;
+  actor_adam_.Apply(actor_step_, actor_.params(), actor_.grads(), param_split_,
+                    actor_.num_params());
+  Worker::Signal(w.worker_stage, Worker::kActorAdamHalfDone);
+  nn::PolyakUpdate(qf2_, qf2_target_, options_.tau);  // φ2' ← τ φ2 + (1 − τ) φ2'
 }
 
 void TD3::UpdateTwoThreads(const ReplayBatch& batch,
@@ -407,7 +492,15 @@ void TD3::UpdateTwoThreads(const ReplayBatch& batch,
                            double sum_q[2],
                            double sum_sq[2]) {
   Worker& w = *worker_.get();
+  const Eigen::Index b = batch.size();
   const bool actor_update = num_updates_ % options_.policy_frequency == 0;
+  // The split: the caller takes columns [0, c) of the shared networks' passes and the first
+  // entries of θ, the worker the rest (on multiples of 16, so that the element-wise loops' vector
+  // and scalar parts fall where they fall for the whole batch; a small batch is not split).
+  split_ = b >= 32 ? b / 2 / 16 * 16 : b;
+  param_split_ = actor_.num_params() / 2 / 16 * 16;
+  actor_target_.PrepareBatch(b);
+  if (actor_update) actor_.PrepareBatch(b);
   worker_batch_ = &batch;
   worker_actor_update_ = actor_update;
   worker_sum_q_ = worker_sum_sq_ = 0.0;
@@ -427,23 +520,47 @@ void TD3::UpdateTwoThreads(const ReplayBatch& batch,
   auto need = [&w](int stage) {
     if (!Worker::WaitFor(w.worker_stage, stage)) w.Wait();
   };
+  const Eigen::Index c = split_;
+  nn::GemmWorkspace& ws = actor_.workspace();  // the caller's workspace for the shared passes
 
-  TargetActions(batch, rng);
-  Worker::Signal(w.main_stage, Worker::kTargetActionsReady);
-  target_q_ = qf1_target_.Forward(next_in_);  // Q1'(s', a')
+  TargetNoise(b, rng);  // ε, on this thread (the Rng is the caller's)
+  Worker::Signal(w.main_stage, Worker::kNoiseReady);
+  TargetActorColumns(batch, 0, c, ws);  // a' in [0, c)
+  SmoothTargetActionColumns(0, c);
+  Worker::Signal(w.main_stage, Worker::kTargetActionsHalf);
+  need(Worker::kTargetActionsHalfDone);
+  target_q_ = qf1_target_.Forward(next_in_);                     // Q1'(s', a')
+  qf1_.Forward(critic_in_);                                      // Q1(s, a)
+  if (actor_update) actor_.ForwardColumns(batch.obs, 0, c, ws);  // μ_θ(s): θ is not stepped yet
   need(Worker::kTargetCriticTwoDone);
   Targets(batch);
   Worker::Signal(w.main_stage, Worker::kTargetsReady);
-  CriticStep(0, sum_q[0], sum_sq[0]);  // the worker ran qf1's Forward before Q2'
+  CriticStep(0, sum_q[0], sum_sq[0]);
   if (actor_update) {
-    need(Worker::kActorForwardDone);
+    qf1_.PrepareBatch(b);
+    Worker::Signal(w.main_stage, Worker::kCriticOneStepped);
+    ActionGradientColumns(batch, 0, c, ws);
+    need(Worker::kActionGradHalfDone);
+    // The rest of DeterministicPolicyGradientAfterForward: the loss, the transform, dL/da.
     stats.actor_updated = true;
-    stats.actor_loss =
-        DeterministicPolicyGradientAfterForward(actor_, qf1_, batch.obs, actor_in_, mu_,
-                                                action_grad_, ones_, transform, num_actor_updates_);
-    actor_adam_.Step(actor_);
+    stats.actor_loss = -qf1_.output().cast<double>().mean();  // L = −mean Q1(s, μ(s))
+    if (transform != nullptr) {
+      CriticProbe probe(qf1_, actor_in_, ones_, obs_dim_);
+      transform->Apply(batch.obs, mu_, action_grad_, probe, num_actor_updates_);
+    }
+    action_grad_ *= -1.0f / static_cast<float>(b);  // dL/da_i = −g_i / B
+    actor_step_ = actor_adam_.Advance();
+    Worker::Signal(w.main_stage, Worker::kActionGradReady);
+    actor_.BackwardColumns(action_grad_, 0, c, /*want_input_grad=*/false, ws);
+    Worker::Signal(w.main_stage, Worker::kActorDeltasHalf);
+    need(Worker::kActorDeltasHalfDone);
+    actor_.ParamGradPart(0, 2, nn::ParamGrad::kOverwrite, ws);
+    Worker::Signal(w.main_stage, Worker::kActorGradHalf);
+    need(Worker::kActorGradHalfDone);
+    actor_adam_.Apply(actor_step_, actor_.params(), actor_.grads(), 0, param_split_);
     ++num_actor_updates_;
-    Worker::Signal(w.main_stage, Worker::kActorStepped);
+    nn::PolyakUpdate(qf1_, qf1_target_, options_.tau);  // φ1' ← τ φ1 + (1 − τ) φ1'
+    need(Worker::kActorAdamHalfDone);
     nn::PolyakUpdate(actor_, actor_target_, options_.tau);  // θ' ← τ θ + (1 − τ) θ'
   }
   join.finished = true;

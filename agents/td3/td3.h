@@ -26,15 +26,18 @@
 //
 // Threads (TD3Options::threads): with 2, one Update runs on the calling thread and on one
 // persistent worker thread that the agent owns (started at construction, idle between updates).
-// The twin critics are independent, so each thread takes one of them: the worker runs Q1's forward
-// on [s; a], the target critic Q2' (once a' is there), on delayed updates the actor's forward μ(s),
-// then Q2's forward, backward and Adam step once y is there, and, once the actor has stepped, the
-// Polyak updates of φ1' and φ2'; the caller's thread runs the smoothing noise, a', Q1', y, Q1's
-// backward and Adam step, then the actor step and θ'. An exception (e.g. from the transform)
-// stops both threads at the same point as one thread would stop. Every network sees the same
-// operations on the same inputs as with one thread, so the result is bit-identical to threads = 1
-// (tests/agents/td3_test.cc checks every parameter). The transform, the Rng and the stats stay on
-// the caller's thread.
+// The twin critics are independent, so each thread takes one: the caller Q1' and Q1's forward,
+// backward and Adam step, the worker Q2' and Q2's. The networks both threads need are split by
+// samples (Mlp::ForwardColumns, BackwardColumns, ParamGradPart): each thread takes its columns of
+// μ_θ'(s') and a', of μ_θ(s), of Q1 at (s, μ(s)) with its input gradient, and of the actor's
+// backward pass down to every δ_l, then its rows of every dW_l and its entries of θ for the Adam
+// step (Adam::Advance / Apply). The caller alone draws ε (the Rng stays on its thread), forms y,
+// the actor loss and dL/da (the transform runs there), and moves θ' and φ1'; the worker moves
+// φ2'. The threads meet at a handful of stages (td3.cc). An exception (e.g. from the transform)
+// stops both threads where one thread would stop. Every entry of every product is formed by the
+// same sum as with one thread (the GEMM's order depends on the inner dimension alone, gemm.h), so
+// the result is bit-identical to threads = 1 on every GEMM path (tests/agents/td3_test.cc checks
+// every parameter, tests/agents/nn_mlp_test.cc the split passes).
 //
 // Allocation: every workspace is sized at construction for options.batch_size; Update, Act and
 // Explore do not touch the heap (a batch of another size re-sizes the workspaces once).
@@ -77,8 +80,9 @@ struct TD3Options {
   int batch_size = 256;
   std::int64_t buffer_size = 1'000'000;
   std::int64_t learning_starts = 25'000;
-  // Threads of one Update: 1 (default) or 2 (the twin critics concurrently, bit-identical
-  // results; see the top of this file). Not a CleanRL setting.
+  // Threads of one Update: 1 (default) or 2 (the twin critics concurrently and the shared
+  // networks split by samples, bit-identical results; see the top of this file). Not a CleanRL
+  // setting.
   int threads = 1;
 
   // The fields above: CleanRL td3_continuous_action.py (vwxyzjn/cleanrl@fe8d8a03, Args).
@@ -199,8 +203,20 @@ class TD3 {
 
   void EnsureBatch(Eigen::Index b);
   // The steps of Update, each on its own networks, so that one or two threads run the same code.
-  void TargetActions(const ReplayBatch& batch, Rng& rng);  // ε, a' into next_in_
-  void Targets(const ReplayBatch& batch);                  // y from Q1' (target_q_) and Q2'
+  void TargetNoise(Eigen::Index b, Rng& rng);  // ε
+  // [s'; μ_θ'(s')] in columns [begin, end) of next_in_, then a' = clip(μ_θ'(s') + ε) there.
+  void TargetActorColumns(const ReplayBatch& batch,
+                          Eigen::Index begin,
+                          Eigen::Index end,
+                          nn::GemmWorkspace& ws);
+  void SmoothTargetActionColumns(Eigen::Index begin, Eigen::Index end);
+  // g = ∂Q1/∂a at (s, μ_θ(s)) into action_grad_'s columns [begin, end), after the actor's
+  // Forward of them (two threads; one thread runs DeterministicPolicyGradient).
+  void ActionGradientColumns(const ReplayBatch& batch,
+                             Eigen::Index begin,
+                             Eigen::Index end,
+                             nn::GemmWorkspace& ws);
+  void Targets(const ReplayBatch& batch);  // y from Q1' (target_q_) and Q2'
   // Critic k's backward pass and Adam step on the last Forward on critic_in_; sums for the stats.
   void CriticStep(int k, double& sum_q, double& sum_sq);
   void UpdateTwoThreads(const ReplayBatch& batch,
@@ -237,6 +253,10 @@ class TD3 {
   const ReplayBatch* worker_batch_ = nullptr;
   bool worker_actor_update_ = false;
   double worker_sum_q_ = 0.0, worker_sum_sq_ = 0.0;
+  Eigen::Index split_ = 0;        // the worker's columns are [split_, B)
+  Eigen::Index param_split_ = 0;  // the worker's entries of θ are [param_split_, |θ|)
+  nn::Adam::StepScalars actor_step_{};
+  nn::GemmWorkspace worker_gemm_;  // the worker's packing buffers for the shared networks
 };
 
 }  // namespace mnemo::agents

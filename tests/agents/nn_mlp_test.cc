@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -292,6 +293,76 @@ TEST(Mlp, BatchColumnsAreIndependentSamples) {
     const Eigen::MatrixXf ys = net.Forward(x.col(s));  // a batch of one, after a batch of nine
     EXPECT_TRUE(ys.col(0).isApprox(y.col(s), 1e-5f)) << "sample " << s;
   }
+}
+
+// The two-thread passes (Mlp::ForwardColumns / BackwardColumns / ParamGradPart, used by
+// TD3Options::threads = 2) give the bits of Forward and Backward, on every GEMM path, for every
+// activation and head, with off-centre column splits and layers wide enough for a row split.
+bool SameBits(const Eigen::Ref<const Eigen::MatrixXf>& a,
+              const Eigen::Ref<const Eigen::MatrixXf>& b) {
+  if (a.rows() != b.rows() || a.cols() != b.cols()) return false;
+  for (Eigen::Index j = 0; j < a.cols(); ++j)
+    for (Eigen::Index i = 0; i < a.rows(); ++i)
+      if (std::memcmp(a.col(j).data() + i, b.col(j).data() + i, sizeof(float)) != 0) return false;
+  return true;
+}
+
+TEST(Mlp, SplitPassesGiveTheBitsOfForwardAndBackward) {
+  const GemmPath active = ActiveGemmPath();
+  Rng rng(14);
+  for (const GemmPath path : SupportedGemmPaths()) {
+    SetGemmPath(path);
+    for (int trial = 0; trial < 8; ++trial) {
+      MlpOptions o = RandomOptions(rng);
+      o.hidden = {64 + static_cast<int>(rng.Below(100)), 16 + static_cast<int>(rng.Below(100))};
+      Mlp whole(o);
+      InitPyTorchDefault(whole, rng);
+      Mlp split = whole;
+      const Eigen::Index b = 33 + static_cast<Eigen::Index>(rng.Below(200));
+      const Eigen::Index c = 16 * (1 + static_cast<Eigen::Index>(rng.Below(b / 16)));  // < b
+      Eigen::MatrixXf x(o.input_dim, b), dy(o.output_dim, b);
+      for (Eigen::Index i = 0; i < x.size(); ++i) x.data()[i] = static_cast<float>(rng.Normal());
+      for (Eigen::Index i = 0; i < dy.size(); ++i) dy.data()[i] = static_cast<float>(rng.Normal());
+      const std::string label = std::string(GemmPathName(path)) + ", trial " +
+                                std::to_string(trial) + ", batch " + std::to_string(b) +
+                                ", split " + std::to_string(c);
+      for (ParamGrad mode : {ParamGrad::kOverwrite, ParamGrad::kAccumulate}) {
+        whole.grads().setConstant(0.25f);
+        split.grads().setConstant(0.25f);
+        const Eigen::MatrixXf y = whole.Forward(x);
+        whole.Backward(dy, mode, /*want_input_grad=*/true);
+        GemmWorkspace other;
+        split.PrepareBatch(b);
+        split.ForwardColumns(x, c, b, other);  // the second range first: order does not matter
+        split.ForwardColumns(x, 0, c, split.workspace());
+        split.BackwardColumns(dy, 0, c, true, split.workspace());
+        split.BackwardColumns(dy, c, b, true, other);
+        split.ParamGradPart(1, 2, mode, other);
+        split.ParamGradPart(0, 2, mode, split.workspace());
+        EXPECT_TRUE(SameBits(split.output(), y)) << label;
+        EXPECT_TRUE(SameBits(split.grads(), whole.grads())) << label;
+        EXPECT_TRUE(SameBits(split.input_grad(), whole.input_grad())) << label;
+      }
+    }
+  }
+  SetGemmPath(active);
+}
+
+TEST(Mlp, PartRowsCoverEachLayerOnceAndKeepNarrowLayersWhole) {
+  for (Eigen::Index rows : {1, 3, 63, 64, 80, 256, 300, 401})
+    for (int parts : {1, 2, 3}) {
+      Eigen::Index next = 0;
+      for (int p = 0; p < parts; ++p) {
+        const auto [r0, r1] = Mlp::PartRows(rows, p, parts);
+        EXPECT_EQ(r0, next) << rows << " rows, part " << p << " of " << parts;
+        EXPECT_LE(r0, r1);
+        if (rows < Mlp::kMinSplitRows && p > 0) EXPECT_EQ(r0, r1);
+        if (rows >= Mlp::kMinSplitRows && parts > 1) EXPECT_LT(r0, r1);
+        if (rows >= Mlp::kMinSplitRows && p + 1 < parts) EXPECT_EQ(r1 % 16, 0);
+        next = r1;
+      }
+      EXPECT_EQ(next, rows);
+    }
 }
 
 TEST(Mlp, ScaledTanhHeadStaysWithinTheActionBounds) {

@@ -143,6 +143,30 @@ TEST(Adam, StepIsTheScalarFormulaWithACorrectlyRoundedSqrtBitForBit) {
   }
 }
 
+// Advance + Apply on ranges (the two-thread TD3 step) is Step, bit for bit.
+TEST(Adam, ApplyOnRangesIsStepBitForBit) {
+  constexpr int n = 1003;
+  Rng rng(92);
+  Eigen::VectorXf theta(n), g(n);
+  for (int i = 0; i < n; ++i) {
+    theta[i] = static_cast<float>(rng.Normal());
+    g[i] = static_cast<float>(rng.Normal());
+  }
+  Eigen::VectorXf split = theta;
+  Adam whole(n, {1e-3, 0.8, 0.99, 1e-7}), parts(n, {1e-3, 0.8, 0.99, 1e-7});
+  for (int t = 1; t <= 3; ++t) {
+    whole.Step(theta, g);
+    const Adam::StepScalars k = parts.Advance();
+    const Eigen::Index cut = 17 * t + 500;  // off any vector boundary
+    parts.Apply(k, split, g, cut, n);
+    parts.Apply(k, split, g, 0, cut);
+    EXPECT_EQ(parts.step_count(), whole.step_count());
+    for (int i = 0; i < n; ++i) ASSERT_EQ(split[i], theta[i]) << "step " << t << ", i " << i;
+    for (int i = 0; i < n; ++i) ASSERT_EQ(parts.exp_avg_sq()[i], whole.exp_avg_sq()[i]);
+    g = -0.5f * g.array() + 0.01f;
+  }
+}
+
 TEST(Adam, BadOptionsThrowNamingTheField) {
   ExpectInvalid([] { AdamOptions{.learning_rate = -1}.Validate(); }, "adam.learning_rate", "-1");
   ExpectInvalid([] { AdamOptions{.beta1 = 1.0}.Validate("actor_adam"); }, "actor_adam.beta1",

@@ -622,53 +622,61 @@ TEST(TD3, TwoThreadsGiveBitIdenticalResultsToOne) {
     int batch, policy_frequency;
     bool transform;
   };
+  // Batches below 32 are not split; 48 and 100 split off-centre (16 | 32, 48 | 52); layers of
+  // 64 rows and more split their dW rows (96 → 48 | 48, 80 → 32 | 48), narrower ones do not.
   const Case cases[] = {{{8, 8}, 16, 2, false},
                         {{8, 8}, 16, 1, true},
                         {{32, 16}, 48, 2, true},
+                        {{96, 80}, 100, 2, true},
                         {{64, 64}, 256, 2, false}};
-  for (const Case& c : cases) {
-    std::vector<std::string> snapshots;
-    std::vector<std::vector<TD3UpdateStats>> stats(2);
-    std::vector<MatrixXf> targets;
-    std::vector<std::uint64_t> next_draws;
-    std::string initial;
-    for (int threads : {1, 2}) {
-      TD3Options o = Small(c.hidden, c.batch);
-      o.policy_frequency = c.policy_frequency;
-      o.threads = threads;
-      Rng init(50), data(51), rng(52);
-      TD3 agent(kObs, kLow, kHigh, o, init);
-      ASSERT_EQ(agent.threads(), threads);
-      if (threads == 1) initial = Snapshot(agent);
-      PreallocatedProbeTransform transform(2, c.batch);
-      for (int n = 0; n < 9; ++n) {
-        const ReplayBatch batch = RandomBatch(kObs, kLow, kHigh, c.batch, data, 0.2);
-        stats[threads - 1].push_back(agent.Update(batch, rng, c.transform ? &transform : nullptr));
+  const nn::GemmPath active = nn::ActiveGemmPath();
+  for (const nn::GemmPath path : nn::SupportedGemmPaths())
+    for (const Case& c : cases) {
+      nn::SetGemmPath(path);
+      std::vector<std::string> snapshots;
+      std::vector<std::vector<TD3UpdateStats>> stats(2);
+      std::vector<MatrixXf> targets;
+      std::vector<std::uint64_t> next_draws;
+      std::string initial;
+      for (int threads : {1, 2}) {
+        TD3Options o = Small(c.hidden, c.batch);
+        o.policy_frequency = c.policy_frequency;
+        o.threads = threads;
+        Rng init(50), data(51), rng(52);
+        TD3 agent(kObs, kLow, kHigh, o, init);
+        ASSERT_EQ(agent.threads(), threads);
+        if (threads == 1) initial = Snapshot(agent);
+        PreallocatedProbeTransform transform(2, c.batch);
+        for (int n = 0; n < 9; ++n) {
+          const ReplayBatch batch = RandomBatch(kObs, kLow, kHigh, c.batch, data, 0.2);
+          stats[threads - 1].push_back(
+              agent.Update(batch, rng, c.transform ? &transform : nullptr));
+        }
+        snapshots.push_back(Snapshot(agent));
+        targets.push_back(agent.last_targets());
+        next_draws.push_back(rng.Next());  // the update Rng made the same draws
       }
-      snapshots.push_back(Snapshot(agent));
-      targets.push_back(agent.last_targets());
-      next_draws.push_back(rng.Next());  // the update Rng made the same draws
+      const std::string label = std::string(nn::GemmPathName(path)) + ", hidden " +
+                                std::to_string(c.hidden[0]) + ", batch " + std::to_string(c.batch) +
+                                ", policy_frequency " + std::to_string(c.policy_frequency);
+      EXPECT_TRUE(snapshots[0] != initial) << label << ": the updates changed nothing";
+      EXPECT_TRUE(snapshots[0] == snapshots[1]) << label;  // bytes: no dump
+      EXPECT_TRUE(BitsEqual(targets[0], targets[1])) << label;
+      EXPECT_EQ(next_draws[0], next_draws[1]) << label;
+      ASSERT_EQ(stats[0].size(), stats[1].size());
+      for (std::size_t n = 0; n < stats[0].size(); ++n) {
+        const TD3UpdateStats &a = stats[0][n], &b = stats[1][n];
+        EXPECT_EQ(a.update, b.update) << label << ", update " << n;
+        EXPECT_EQ(a.qf1_loss, b.qf1_loss) << label << ", update " << n;
+        EXPECT_EQ(a.qf2_loss, b.qf2_loss) << label << ", update " << n;
+        EXPECT_EQ(a.qf1_mean, b.qf1_mean) << label << ", update " << n;
+        EXPECT_EQ(a.qf2_mean, b.qf2_mean) << label << ", update " << n;
+        EXPECT_EQ(a.target_mean, b.target_mean) << label << ", update " << n;
+        EXPECT_EQ(a.actor_updated, b.actor_updated) << label << ", update " << n;
+        EXPECT_EQ(a.actor_loss, b.actor_loss) << label << ", update " << n;
+      }
     }
-    const std::string label = "hidden " + std::to_string(c.hidden[0]) + ", batch " +
-                              std::to_string(c.batch) + ", policy_frequency " +
-                              std::to_string(c.policy_frequency);
-    EXPECT_TRUE(snapshots[0] != initial) << label << ": the updates changed nothing";
-    EXPECT_TRUE(snapshots[0] == snapshots[1]) << label;  // bytes: no dump
-    EXPECT_TRUE(BitsEqual(targets[0], targets[1])) << label;
-    EXPECT_EQ(next_draws[0], next_draws[1]) << label;
-    ASSERT_EQ(stats[0].size(), stats[1].size());
-    for (std::size_t n = 0; n < stats[0].size(); ++n) {
-      const TD3UpdateStats &a = stats[0][n], &b = stats[1][n];
-      EXPECT_EQ(a.update, b.update) << label << ", update " << n;
-      EXPECT_EQ(a.qf1_loss, b.qf1_loss) << label << ", update " << n;
-      EXPECT_EQ(a.qf2_loss, b.qf2_loss) << label << ", update " << n;
-      EXPECT_EQ(a.qf1_mean, b.qf1_mean) << label << ", update " << n;
-      EXPECT_EQ(a.qf2_mean, b.qf2_mean) << label << ", update " << n;
-      EXPECT_EQ(a.target_mean, b.target_mean) << label << ", update " << n;
-      EXPECT_EQ(a.actor_updated, b.actor_updated) << label << ", update " << n;
-      EXPECT_EQ(a.actor_loss, b.actor_loss) << label << ", update " << n;
-    }
-  }
+  nn::SetGemmPath(active);
 }
 
 // A copy of a two-thread agent gets its own worker: both continue independently and identically.
