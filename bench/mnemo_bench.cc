@@ -21,6 +21,17 @@
 // heap allocations per Mnemo-G update pair after warm-up (must be 0). preset 0 =
 // MnemoGOptions::Default() with M replaced (its own M is 512), 1 = LiteralAlg2() with M replaced
 // (mixed κ, softmax over ALL items, eq. 12's second critic evaluation).
+//
+// MnemoPiMinibatch/M:…/form:… — one Mnemo-π step for a whole PPO minibatch of B = 256 states
+// (agents/mnemo/batched_alignment.h): retrieval of the top k = 16 by the mixed κ of eq. 19 with
+// Alg. 3 line 15's weights, the history aggregate and the alignment, against a full distribution
+// memory of M = 10³, 10⁴, 10⁵ items; queries are stored states plus N(0, 10⁻³) noise (a minibatch
+// of the rollout the memory has just stored). form 0 = Gaussian (Hopper sizes d_s = 11, d_a = 3),
+// barycentre + eq. 15 forward closed form (the default); 1 = the same with App. C's reverse root
+// find; 2 = categorical (d_s = 8, n = 4, LunarLander sizes), p_hist + eq. 15's exact clip formula;
+// 3 = categorical, Alg. 3's literal Sinkhorn fusion (ε = 0.1, log domain); 4 = Gaussian, Alg. 3's
+// literal sample fusion (n = 64 samples per state, ε = 1). Counters: `allocs` = heap allocations
+// per step after warm-up (must be 0), `kl` = mean KL(π^align ‖ π_θ).
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
@@ -32,8 +43,10 @@
 #include <string>
 
 #include "agents/buffers/replay_buffer.h"
+#include "agents/mnemo/batched_alignment.h"
 #include "agents/mnemo/batched_fusion.h"
 #include "agents/mnemo/batched_retrieval.h"
+#include "agents/mnemo/distribution_memory.h"
 #include "agents/mnemo/gradient_memory.h"
 #include "agents/mnemo/mnemo_g.h"
 #include "agents/td3/td3.h"
@@ -314,5 +327,93 @@ void RetrievalArgs(benchmark::internal::Benchmark* b) {
 BENCHMARK(BM_BatchedRetrieval)->Apply(RetrievalArgs)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ReferenceRetrieval)->Apply(RetrievalArgs)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_GateFusePerturb)->Unit(benchmark::kMicrosecond);
+
+// Args: M, form (see the top of the file).
+void BM_MnemoPiMinibatch(benchmark::State& state) {
+  using mnemo::batched::DistributionMemory;
+  using mnemo::batched::PolicyKind;
+  const auto m = static_cast<Index>(state.range(0));
+  const int form = static_cast<int>(state.range(1));
+  const bool categorical = form == 2 || form == 3;
+  const Index d_s = categorical ? 8 : kStateDim, d_a = categorical ? 4 : kActionDim;
+  Rng rng(42);
+  DistributionMemory memory(
+      categorical ? PolicyKind::kCategorical : PolicyKind::kDiagGaussian, d_s, d_a,
+      {.capacity = static_cast<std::size_t>(m), .eviction = mnemo::Eviction::kFifo, .seed = 0});
+  const auto probabilities = [&](Index cols) {
+    MatrixXf p = Gaussian(d_a, cols, 0.0, 1.0, rng).array().exp().matrix();
+    for (Index b = 0; b < cols; ++b) p.col(b) /= p.col(b).sum();
+    return p;
+  };
+  const MatrixXf states = Gaussian(d_s, m, 0.5, 1.0, rng);
+  if (categorical) {
+    memory.Insert(states, probabilities(m));
+  } else {
+    const MatrixXf mu = Gaussian(d_a, m, 0.0, 1.0, rng);
+    const MatrixXf sd = Gaussian(d_a, m, -0.5, 0.3, rng).array().exp().matrix();
+    memory.Insert(states, mu, sd);
+  }
+  MatrixXf queries(d_s, kBatch);
+  for (Index b = 0; b < kBatch; ++b) {
+    const auto slot = static_cast<Index>(rng.Below(static_cast<std::uint64_t>(m)));
+    for (Index j = 0; j < d_s; ++j)
+      queries(j, b) = memory.items().keys()(slot, j) + static_cast<float>(1e-3 * rng.Normal());
+  }
+  const MatrixXf mean_theta = Gaussian(d_a, kBatch, 0.0, 1.0, rng);
+  const MatrixXf std_theta = Gaussian(d_a, kBatch, -0.5, 0.3, rng).array().exp().matrix();
+  const MatrixXf probs_theta = probabilities(kBatch);
+  mnemo::RetrievalOptions retrieval;  // mixed κ (eq. 19), Alg. 3 line 15's weights, top 16
+  retrieval.weighting = mnemo::Weighting::kExpDistance;
+  retrieval.k = kK;
+  mnemo::batched::AlignmentOptions align;
+  align.kl = form == 1 ? mnemo::ProxKL::kReverse : mnemo::ProxKL::kForward;
+  mnemo::batched::SampleFusionOptions samples;
+  samples.fusion.sinkhorn.epsilon = 1.0;
+  mnemo::batched::RetrievalWorkspace rws;
+  mnemo::batched::AlignmentWorkspace aws;
+  mnemo::batched::HistoryBatch hist;
+  mnemo::batched::AlignmentBatch out;
+  Rng sampler(7);
+  const auto step = [&] {
+    mnemo::batched::RetrieveHistoryBatch(memory, queries, retrieval,
+                                         mnemo::HistoryForm::kBarycenter, rws, hist);
+    switch (form) {
+      case 0:
+      case 1:
+        mnemo::batched::AlignGaussianBatch(hist, mean_theta, std_theta, align, aws, out);
+        break;
+      case 2:
+        mnemo::batched::AlignCategoricalBatch(hist, probs_theta, align, aws, out);
+        break;
+      case 3:
+        mnemo::batched::Alg3CategoricalFuseBatch(hist, probs_theta, {}, aws, out);
+        break;
+      default:
+        mnemo::batched::Alg3GaussianSampleFuseBatch(hist, mean_theta, std_theta, samples, sampler,
+                                                    aws, out);
+    }
+  };
+  step();  // warm-up
+  long calls = 0;
+  g_allocations = 0;
+  for (auto _ : state) {
+    g_counting = true;
+    step();
+    g_counting = false;
+    benchmark::DoNotOptimize(out.kl_align_theta.data());
+    ++calls;
+  }
+  state.counters["allocs"] = static_cast<double>(g_allocations.load()) / static_cast<double>(calls);
+  state.counters["kl"] = static_cast<double>(out.kl_align_theta.mean());
+  static const char* const kNames[] = {"gaussian_forward", "gaussian_reverse", "categorical_prox",
+                                       "categorical_alg3_literal", "gaussian_alg3_samples_literal"};
+  state.SetLabel(kNames[form]);
+}
+BENCHMARK(BM_MnemoPiMinibatch)
+    ->Name("MnemoPiMinibatch")
+    ->ArgNames({"M", "form"})
+    ->ArgsProduct({{1000, 10000, 100000}, {0, 1, 2, 3}})
+    ->Args({1000, 4})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace

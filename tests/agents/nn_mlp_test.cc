@@ -356,9 +356,15 @@ TEST(Mlp, PartRowsCoverEachLayerOnceAndKeepNarrowLayersWhole) {
         const auto [r0, r1] = Mlp::PartRows(rows, p, parts);
         EXPECT_EQ(r0, next) << rows << " rows, part " << p << " of " << parts;
         EXPECT_LE(r0, r1);
-        if (rows < Mlp::kMinSplitRows && p > 0) EXPECT_EQ(r0, r1);
-        if (rows >= Mlp::kMinSplitRows && parts > 1) EXPECT_LT(r0, r1);
-        if (rows >= Mlp::kMinSplitRows && p + 1 < parts) EXPECT_EQ(r1 % 16, 0);
+        if (rows < Mlp::kMinSplitRows && p > 0) {
+          EXPECT_EQ(r0, r1);  // a narrow layer goes whole to part 0
+        }
+        if (rows >= Mlp::kMinSplitRows && parts > 1) {
+          EXPECT_LT(r0, r1);
+        }
+        if (rows >= Mlp::kMinSplitRows && p + 1 < parts) {
+          EXPECT_EQ(r1 % 16, 0);
+        }
         next = r1;
       }
       EXPECT_EQ(next, rows);
