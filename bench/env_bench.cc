@@ -126,6 +126,12 @@ const bool registered = [] {
         ->Args({4, 1})
         ->Args({4, 2})
         ->UseRealTime();
+  // PPO's rollouts (issue: 8 HalfCheetah copies, two threads at least 1.7× one).
+  benchmark::RegisterBenchmark("BM_VectorStep/HalfCheetah-v4", BM_VectorStep, "HalfCheetah-v4")
+      ->ArgNames({"envs", "threads"})
+      ->Args({8, 1})
+      ->Args({8, 2})
+      ->UseRealTime();
   return true;
 }();
 

@@ -20,6 +20,18 @@ std::string CopyField(int index) {
   return "VectorEnv copy " + std::to_string(index);
 }
 
+// Spins (with the pause hint) while `pending()` holds, at most some tens of microseconds: the next
+// step, or the other thread's last copy, is usually that close, and waking a sleeping thread costs
+// tens of microseconds on a virtual machine. Then the caller sleeps on its condition variable.
+template <class Pending>
+void SpinWhile(Pending pending) {
+  for (int i = 0; i < 2000 && pending(); ++i) {
+#if defined(__x86_64__)
+    __builtin_ia32_pause();
+#endif
+  }
+}
+
 }  // namespace
 
 VectorEnv::VectorEnv(int num_envs, const Factory& factory, const VectorEnvOptions& options) {
@@ -44,7 +56,7 @@ VectorEnv::VectorEnv(int num_envs, const Factory& factory, const VectorEnvOption
   num_threads_ = std::min(num_envs, options.num_threads == 0 ? hardware : options.num_threads);
   workers_.reserve(num_threads_ - 1);
   try {
-    for (int t = 1; t < num_threads_; ++t) workers_.emplace_back([this] { WorkerLoop(); });
+    for (int t = 1; t < num_threads_; ++t) workers_.emplace_back([this, t] { WorkerLoop(t); });
   } catch (...) {  // std::thread failed to start: stop the ones that did, then report
     StopWorkers();
     throw;
@@ -54,7 +66,7 @@ VectorEnv::VectorEnv(int num_envs, const Factory& factory, const VectorEnvOption
 void VectorEnv::StopWorkers() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    stopping_ = true;
+    stopping_.store(true, std::memory_order_release);
   }
   work_ready_.notify_all();
   for (std::thread& worker : workers_) worker.join();
@@ -72,11 +84,14 @@ Env& VectorEnv::env(int index) {
   return *envs_[index];
 }
 
-// Takes copy indices until none is left; every exception is kept in its copy's slot, so a task
-// never leaves this loop early and every started generation completes.
-void VectorEnv::Drain() {
+// Runs the task on copies thread, thread + T, thread + 2T, … (T = num_threads_): a copy stays on
+// one thread, so its simulator state stays in that core's cache (handing copies out dynamically
+// moved them between cores every step: ~15% of a HalfCheetah step on two threads). Every
+// exception is kept in its copy's slot, so a task never leaves this loop early and every started
+// generation completes.
+void VectorEnv::Drain(int thread) {
   const int n = num_envs();
-  for (int i = next_index_.fetch_add(1); i < n; i = next_index_.fetch_add(1)) {
+  for (int i = thread; i < n; i += num_threads_) {
     try {
       (*task_)(i);
     } catch (...) {
@@ -85,42 +100,48 @@ void VectorEnv::Drain() {
   }
 }
 
-void VectorEnv::WorkerLoop() {
+void VectorEnv::WorkerLoop(int thread) {
   std::uint64_t seen = 0;
+  auto idle = [&] {
+    return !stopping_.load(std::memory_order_acquire) &&
+           generation_.load(std::memory_order_acquire) == seen;
+  };
   for (;;) {
-    {
+    SpinWhile(idle);
+    if (idle()) {
       std::unique_lock<std::mutex> lock(mutex_);
-      work_ready_.wait(lock, [&] { return stopping_ || generation_ != seen; });
-      if (stopping_) return;
-      seen = generation_;
+      work_ready_.wait(lock, [&] { return !idle(); });
     }
-    Drain();
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (--busy_workers_ == 0) work_done_.notify_one();
+    if (stopping_.load(std::memory_order_acquire)) return;
+    seen = generation_.load(std::memory_order_acquire);  // task_, errors_ were set before it
+    Drain(thread);
+    if (busy_workers_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
+      std::lock_guard<std::mutex> lock(mutex_);  // so that the caller cannot miss the notify
+      work_done_.notify_one();
     }
   }
 }
 
 std::vector<std::exception_ptr> VectorEnv::RunOnPool(const std::function<void(int)>& task) {
   std::vector<std::exception_ptr> errors(envs_.size());
+  task_ = &task;
+  errors_ = &errors;
+  busy_workers_.store(static_cast<int>(workers_.size()), std::memory_order_relaxed);
   {
-    std::lock_guard<std::mutex> lock(mutex_);
-    task_ = &task;
-    errors_ = &errors;
-    next_index_.store(0);
-    busy_workers_ = static_cast<int>(workers_.size());
-    ++generation_;
+    std::lock_guard<std::mutex> lock(mutex_);  // a worker about to sleep sees it or is notified
+    generation_.fetch_add(1, std::memory_order_release);  // publishes task_, errors_, counters
   }
   work_ready_.notify_all();
-  Drain();  // the calling thread works too
-  {
-    // Waiting under the mutex also makes every worker's writes visible here.
+  Drain(0);  // the calling thread works too
+  // The acquire load of the last decrement makes every worker's writes visible here.
+  auto busy = [&] { return busy_workers_.load(std::memory_order_acquire) != 0; };
+  SpinWhile(busy);
+  if (busy()) {
     std::unique_lock<std::mutex> lock(mutex_);
-    work_done_.wait(lock, [&] { return busy_workers_ == 0; });
-    task_ = nullptr;
-    errors_ = nullptr;
+    work_done_.wait(lock, [&] { return !busy(); });
   }
+  task_ = nullptr;
+  errors_ = nullptr;
   return errors;
 }
 

@@ -22,7 +22,7 @@
 //
 // Threads: num_threads = 0 means min(N, std::thread::hardware_concurrency()); any value is capped
 // at N. The calling thread is one of them: num_threads − 1 std::threads are started once, in the
-// constructor, and wait for work; copies are handed out in index order from an atomic counter.
+// constructor, and wait for work; thread t (the caller is t = 0) always steps copies t, t + T, ….
 //
 // Errors: the action matrix is checked first (shape, and every row against the copy's action
 // space): a bad row throws InvalidArgument "VectorEnv copy <i>: …" and no copy is stepped. An
@@ -89,25 +89,25 @@ class VectorEnv {
  private:
   // Runs task(i) for every copy on the pool; returns the exception of each copy (null if none).
   std::vector<std::exception_ptr> RunOnPool(const std::function<void(int)>& task);
-  void WorkerLoop();
+  void WorkerLoop(int thread);
   void StopWorkers();
-  void Drain();
+  void Drain(int thread);
   [[noreturn]] void RethrowWithIndex(int index, const std::exception_ptr& error);
 
   std::vector<std::unique_ptr<Env>> envs_;
   int num_threads_ = 1;
   bool needs_reset_ = true;
 
-  // The pool: workers wait for a new generation, then take copy indices from next_index_.
+  // The pool: workers wait for a new generation (spinning briefly, then on work_ready_), run their
+  // fixed share of the copies, and the last one to finish wakes the caller (work_done_).
   std::vector<std::thread> workers_;
   std::mutex mutex_;
   std::condition_variable work_ready_, work_done_;
   const std::function<void(int)>* task_ = nullptr;
   std::vector<std::exception_ptr>* errors_ = nullptr;
-  std::atomic<int> next_index_{0};
-  int busy_workers_ = 0;
-  std::uint64_t generation_ = 0;
-  bool stopping_ = false;
+  std::atomic<int> busy_workers_{0};
+  std::atomic<std::uint64_t> generation_{0};
+  std::atomic<bool> stopping_{false};
 };
 
 // N copies of Make(id, options) (each with its TimeLimit), as gymnasium.make_vec.
