@@ -25,6 +25,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 
 #include "agents/nn/layers.h"
 
@@ -37,6 +38,10 @@ struct PolicyAnchorInput {
   std::int64_t update = 0;  // 1-based count of the PPO update this minibatch belongs to
   int epoch = 0;            // 0-based epoch within the update
   int minibatch = 0;        // 0-based minibatch within the epoch
+  // The minibatch's columns of the rollout (RolloutBuffer's flat index t·N + e), B of them: an
+  // anchor that prepares per-rollout quantities once (e.g. π^align at every rollout state) reads
+  // them by these.
+  std::span<const int> indices;
   // The minibatch (B columns).
   nn::ConstMatrixMap states{nullptr, 0, 0};         // obs_dim × B
   nn::ConstMatrixMap actions{nullptr, 0, 0};        // action_dim × B (categorical: 1 × B indices)
