@@ -8,7 +8,9 @@
 // ppo_continuous_action.py settings otherwise (tanh, ε 0.2, clip_vloss, c_v 0.5, max_grad_norm
 // 0.5, Adam lr 3e-4 ε 1e-5, per-minibatch advantage normalisation). The rollout (sampling, GAE)
 // is not timed. The machine is shared: compare the medians of one run with
-// --benchmark_repetitions=9 --benchmark_enable_random_interleaving=true.
+// --benchmark_repetitions=9 --benchmark_enable_random_interleaving=true; the PyTorch peer is
+// bench/pytorch_ppo_update.py (run interleaved by bench/run_ppo_comparison.sh). Also linked
+// into mnemo_bench.
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
@@ -60,6 +62,15 @@ void BM_PPOUpdate(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * o.num_steps);
 }
 
-BENCHMARK(BM_PPOUpdate)->ArgName("hidden")->Arg(64)->Arg(256)->Unit(benchmark::kMicrosecond);
+// Registered as PPOUpdate/hidden:64 and PPOUpdate/hidden:256, the names the comparison with
+// bench/pytorch_ppo_update.py uses.
+const bool registered = [] {
+  benchmark::RegisterBenchmark("PPOUpdate", BM_PPOUpdate)
+      ->ArgName("hidden")
+      ->Arg(64)
+      ->Arg(256)
+      ->Unit(benchmark::kMicrosecond);
+  return true;
+}();
 
 }  // namespace
