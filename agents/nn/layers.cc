@@ -108,9 +108,14 @@ void ActivateInPlace(Activation a, Eigen::Ref<Eigen::MatrixXf> h) {
           elementwise::Relu(h.col(j).data(), static_cast<std::size_t>(h.rows()));
       }
       return;
-    case Activation::kTanh:
-      h = h.array().tanh().matrix();
-      return;  // h = tanh z
+    case Activation::kTanh:  // h = tanh z
+      if (h.outerStride() == h.rows()) {
+        elementwise::Tanh(h.data(), static_cast<std::size_t>(h.size()));
+      } else {
+        for (Eigen::Index j = 0; j < h.cols(); ++j)
+          elementwise::Tanh(h.col(j).data(), static_cast<std::size_t>(h.rows()));
+      }
+      return;
     case Activation::kLeakyRelu:
       h = h.cwiseMax(kLeakyReluSlope * h);
       return;  // h = max(z, 0.01 z)
@@ -132,12 +137,18 @@ void ActivationBackwardInPlace(Activation a,
       }
       return;
     case Activation::kTanh:  // dL/dz = dL/dh ⊙ (1 − h²)
-      g.array() *= 1.0f - h.array().square();
+      if (h.outerStride() == h.rows() && g.outerStride() == g.rows()) {
+        elementwise::TanhBackward(h.data(), g.data(), static_cast<std::size_t>(h.size()));
+      } else {
+        for (Eigen::Index j = 0; j < h.cols(); ++j)
+          elementwise::TanhBackward(h.col(j).data(), g.col(j).data(),
+                                    static_cast<std::size_t>(h.rows()));
+      }
       return;
     case Activation::kLeakyRelu:  // dL/dz = dL/dh ⊙ (1 if h > 0 else 0.01); sign h = sign z
-      g.array() *=
-          (h.array() > 0.0f)
-              .select(1.0f, Eigen::ArrayXXf::Constant(h.rows(), h.cols(), kLeakyReluSlope));
+      for (Eigen::Index j = 0; j < h.cols(); ++j)
+        elementwise::MaskLeaky(h.col(j).data(), g.col(j).data(), static_cast<std::size_t>(h.rows()),
+                               kLeakyReluSlope);
       return;
   }
 }

@@ -7,10 +7,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <string>
 #include <vector>
 
+#include "agents/nn/elementwise.h"
 #include "agents/nn/init.h"
 #include "agents/nn/mlp.h"
 #include "core/errors.h"
@@ -369,6 +371,42 @@ TEST(Mlp, PartRowsCoverEachLayerOnceAndKeepNarrowLayersWhole) {
       }
       EXPECT_EQ(next, rows);
     }
+}
+
+// elementwise::Tanh (the hidden tanh activation) against the double tanh: within 4 ulp on a
+// dense grid of [−12, 12] and at the edges of its two branches; odd; bounded by 1; ±∞ → ±1,
+// ±0 → ±0, NaN → NaN.
+TEST(Activations, TanhIsWithinFourUlpOfTheExactValue) {
+  std::vector<float> x;
+  for (int i = -1200000; i <= 1200000; ++i) x.push_back(static_cast<float>(i) * 1e-5f);
+  for (float edge : {0.55f, 10.0f, 1e-30f, 1e-5f, 9.01f})
+    for (int k = -3; k <= 3; ++k) {
+      x.push_back(std::nextafter(edge, k < 0 ? 0.0f : 100.0f));
+      x.push_back(-std::nextafter(edge, k < 0 ? 0.0f : 100.0f));
+    }
+  std::vector<float> t = x;
+  elementwise::Tanh(t.data(), t.size());
+  double worst_ulp = 0.0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double exact = std::tanh(static_cast<double>(x[i]));
+    const float rounded = static_cast<float>(exact);
+    const double ulp = std::nextafter(std::fabs(rounded), 2.0f) - std::fabs(rounded);
+    const double err = std::fabs(static_cast<double>(t[i]) - exact) / ulp;
+    worst_ulp = std::max(worst_ulp, err);
+    ASSERT_LE(err, 4.0) << "x = " << x[i] << ": " << t[i] << " vs " << exact;
+    ASSERT_LE(std::fabs(t[i]), 1.0f);
+  }
+  std::printf("elementwise::Tanh: worst error %.2f ulp over %zu points\n", worst_ulp, x.size());
+  float odd[2] = {0.8f, -0.8f};
+  elementwise::Tanh(odd, 2);
+  EXPECT_EQ(odd[0], -odd[1]);
+  float special[5] = {INFINITY, -INFINITY, 0.0f, -0.0f, NAN};
+  elementwise::Tanh(special, 5);
+  EXPECT_EQ(special[0], 1.0f);
+  EXPECT_EQ(special[1], -1.0f);
+  EXPECT_EQ(special[2], 0.0f);
+  EXPECT_TRUE(std::signbit(special[3]) && special[3] == 0.0f);
+  EXPECT_TRUE(std::isnan(special[4]));
 }
 
 TEST(Mlp, ScaledTanhHeadStaysWithinTheActionBounds) {
