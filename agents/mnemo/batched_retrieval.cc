@@ -15,8 +15,9 @@ using Eigen::Index;
 // Queries per GEMM block: S = K Q_block is M × kBlock (12.8 MB at M = 10⁵), so the score matrix
 // never holds the whole batch.
 constexpr Index kBlock = 32;
-constexpr float kUnit = 0x1p-24f;  // u, the float32 unit roundoff
-constexpr Index kChunk = 64;       // items per vectorised skip test in phase 1
+constexpr float kUnit = 0x1p-24f;   // u, the float32 unit roundoff
+constexpr Index kChunk = 64;        // items per vectorised skip test in phase 1
+constexpr Index kSelectChunk = 16;  // items per chunk maximum of the phase-1 threshold
 
 // (κ desc, logical index asc): reference/retrieval.h's strict total order.
 bool Before(const RetrievalCandidate& a, const RetrievalCandidate& b) {
@@ -273,7 +274,8 @@ void RetrievalWorkspace::Reserve(Index capacity, Index state_dim, Index batch, s
   }
   if (candidates.size() < static_cast<std::size_t>(capacity))
     candidates.resize(static_cast<std::size_t>(capacity));
-  if (heap.size() < k_cap) heap.resize(k_cap);
+  if (chunk_max.size() < static_cast<std::size_t>(capacity))
+    chunk_max.resize(static_cast<std::size_t>(capacity));
   gemm.Reserve(capacity, block, state_dim);  // the largest product: every m <= M fits
 }
 
@@ -366,28 +368,24 @@ void RetrieveBatch(const GradientMemory& memory,
       RetrievalCandidate* cand = ws.candidates.data();
       std::size_t n_cand = 0;
       if (select) {
-        // Phase 1: intervals, L = the k-th largest lo (bounded min-heap), candidates hi ≥ L.
+        // Phase 1: intervals, a threshold L at most the k-th largest lo, candidates hi ≥ L.
         const double att_norm = attention ? ws.attention.col(b).norm() : 0.0;
         ScoreIntervals(memory, mi, ws.scores.col(bb).data(), q_sq, att_norm, sim, ws.lo, ws.hi,
                        ws.tmp);
-        float* heap = ws.heap.data();
-        const auto greater = std::greater<float>();
-        for (std::size_t i = 0; i < k; ++i) heap[i] = ws.lo(static_cast<Index>(i));
-        std::make_heap(heap, heap + k, greater);  // min-heap: heap[0] = smallest kept
-        // Chunks whose largest lo cannot enter the heap are skipped with one vectorised max.
-        for (Index c0 = ki; c0 < mi; c0 += kChunk) {
-          const Index len = std::min(kChunk, mi - c0);
-          if (ws.lo.segment(c0, len).maxCoeff() <= heap[0]) continue;
-          for (Index i = c0; i < c0 + len; ++i) {
-            const float v = ws.lo(i);
-            if (v > heap[0]) {
-              std::pop_heap(heap, heap + k, greater);
-              heap[k - 1] = v;
-              std::push_heap(heap, heap + k, greater);
-            }
-          }
-        }
-        const float threshold = heap[0];  // L: k items have κ ≥ lo ≥ L
+        // L′ = the k-th largest of the maxima of lo over chunks of c items, c = ⌊m/k⌋ at most
+        // kSelectChunk so that there are at least k chunks: k items (one in each of k chunks)
+        // have lo ≥ L′, so L′ is at most the k-th largest lo and {hi ≥ L′} still holds I_k(s).
+        // The maxima are vectorised column maxima; the selection runs over m/c values only.
+        const Index c = std::max<Index>(1, std::min<Index>(kSelectChunk, mi / ki));
+        const Index full = mi / c, tail = mi - full * c;
+        float* chunk_max = ws.chunk_max.data();
+        Eigen::Map<Eigen::RowVectorXf>(chunk_max, full) =
+            Eigen::Map<const Eigen::MatrixXf>(ws.lo.data(), c, full).colwise().maxCoeff();
+        if (tail > 0) chunk_max[full] = ws.lo.segment(full * c, tail).maxCoeff();
+        const Index chunks = full + (tail > 0 ? 1 : 0);
+        std::nth_element(chunk_max, chunk_max + (ki - 1), chunk_max + chunks,
+                         std::greater<float>());
+        const float threshold = chunk_max[ki - 1];  // L′: k items have κ ≥ lo ≥ L′
         for (Index c0 = 0; c0 < mi; c0 += kChunk) {
           const Index len = std::min(kChunk, mi - c0);
           if (ws.hi.segment(c0, len).maxCoeff() < threshold) continue;  // no candidate here

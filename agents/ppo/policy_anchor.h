@@ -13,6 +13,10 @@
 //       respect to the distribution parameters; PPO backpropagates it into θ together with the
 //       surrogate's (before the one global gradient-norm clip). P includes its own coefficient and
 //       its own averaging over the minibatch: PPO adds it as it comes.
+//   (c) Constant ratio. Setting `ratio_constant` makes r_i = exp(log π_θ − ℓ_i) a constant of the
+//       loss: its value still enters L_pg, approx_kl and clipfrac, but no gradient flows from the
+//       surrogate into θ (the LITERAL eq. 17, whose ratio π_hist/π_θt does not depend on θ:
+//       proofs_notes/eq17.md R1). Only the value, entropy and penalty terms then move θ.
 //
 // Calling protocol: once per minibatch, after the actor's forward pass and before any gradient is
 // formed. On entry `out.ratio_log_probs` holds the old log-probs (so an anchor that does not
@@ -59,6 +63,8 @@ struct PolicyAnchorInput {
 struct PolicyAnchorOutput {
   // (a): 1 × B, prefilled with old_log_probs; the ratio's denominator.
   nn::MatrixMap ratio_log_probs{nullptr, 0, 0};
+  // (c): false on entry; true = no policy gradient from the surrogate.
+  bool ratio_constant = false;
   // (b): the penalty P and its gradient (zero on entry; the anchor adds ∂P/∂·).
   bool penalty_active = false;
   double penalty = 0.0;

@@ -465,8 +465,9 @@ PPOMinibatchLoss PPO::ComputeMinibatchGradient(const RolloutBuffer& buffer,
     else
       d_ratio = 0.5f * -a + 0.5f * d_pg2;
     sum_pg += static_cast<double>(std::max(pg1, pg2));
-    dlogp_(0, i) = d_ratio * ratio * inv_m;  // ∂L/∂log π = ∂L/∂ρ · ρ / M
-    dentropy_(0, i) = -ent * inv_m;          // ∂(−c_ent mean H)/∂H_i
+    // ∂L/∂log π = ∂L/∂ρ · ρ / M (0 for a constant ratio, policy_anchor.h (c))
+    dlogp_(0, i) = anchor_out.ratio_constant ? 0.0f : d_ratio * ratio * inv_m;
+    dentropy_(0, i) = -ent * inv_m;  // ∂(−c_ent mean H)/∂H_i
     sum_h += entropy_(0, i);
     // L_v: ½ mean of (V − R)², or of max((V − R)², (V_old + clip(V − V_old, ±ε) − R)²)
     const float v = value(0, i);

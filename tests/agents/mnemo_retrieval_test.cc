@@ -471,7 +471,7 @@ TEST(MnemoRetrieval, BuffersAreReusedAfterTheFirstCall) {
   RetrieveBatch(memory, q, o, ws, out);
   const std::vector<const void*> before = {
       ws.scores.data(),     ws.lo.data(),      ws.hi.data(),
-      ws.candidates.data(), ws.heap.data(),    ws.weights.data(),
+      ws.candidates.data(), ws.chunk_max.data(),    ws.weights.data(),
       out.grad_hist.data(), ws.gemm.block_a(), ws.gemm.block_b()};
   for (int step = 0; step < 5; ++step) {
     memory.Insert(Gaussian(11, 100, 0.0, 1.0, rng), Gaussian(3, 100, 0.0, 1.0, rng));
@@ -479,7 +479,7 @@ TEST(MnemoRetrieval, BuffersAreReusedAfterTheFirstCall) {
   }
   const std::vector<const void*> after = {
       ws.scores.data(),     ws.lo.data(),      ws.hi.data(),
-      ws.candidates.data(), ws.heap.data(),    ws.weights.data(),
+      ws.candidates.data(), ws.chunk_max.data(),    ws.weights.data(),
       out.grad_hist.data(), ws.gemm.block_a(), ws.gemm.block_b()};
   EXPECT_EQ(before, after);
 }
