@@ -372,20 +372,28 @@ void RetrieveBatch(const GradientMemory& memory,
         const double att_norm = attention ? ws.attention.col(b).norm() : 0.0;
         ScoreIntervals(memory, mi, ws.scores.col(bb).data(), q_sq, att_norm, sim, ws.lo, ws.hi,
                        ws.tmp);
-        // L′ = the k-th largest of the maxima of lo over chunks of c items, c = ⌊m/k⌋ at most
-        // kSelectChunk so that there are at least k chunks: k items (one in each of k chunks)
-        // have lo ≥ L′, so L′ is at most the k-th largest lo and {hi ≥ L′} still holds I_k(s).
-        // The maxima are vectorised column maxima; the selection runs over m/c values only.
+        // L = the k-th largest lo, found in two steps. L′ = the k-th largest of the maxima of lo
+        // over chunks of c = ⌊m/k⌋ (at most kSelectChunk) items, so that there are at least k
+        // chunks: k items (one in each of k chunks) have lo ≥ L′, so L′ <= L. Then L is the k-th
+        // largest of the few lo ≥ L′. Both steps run over short arrays or vectorised maxima.
         const Index c = std::max<Index>(1, std::min<Index>(kSelectChunk, mi / ki));
         const Index full = mi / c, tail = mi - full * c;
-        float* chunk_max = ws.chunk_max.data();
-        Eigen::Map<Eigen::RowVectorXf>(chunk_max, full) =
+        float* pool = ws.chunk_max.data();
+        Eigen::Map<Eigen::RowVectorXf>(pool, full) =
             Eigen::Map<const Eigen::MatrixXf>(ws.lo.data(), c, full).colwise().maxCoeff();
-        if (tail > 0) chunk_max[full] = ws.lo.segment(full * c, tail).maxCoeff();
+        if (tail > 0) pool[full] = ws.lo.segment(full * c, tail).maxCoeff();
         const Index chunks = full + (tail > 0 ? 1 : 0);
-        std::nth_element(chunk_max, chunk_max + (ki - 1), chunk_max + chunks,
-                         std::greater<float>());
-        const float threshold = chunk_max[ki - 1];  // L′: k items have κ ≥ lo ≥ L′
+        std::nth_element(pool, pool + (ki - 1), pool + chunks, std::greater<float>());
+        const float lower = pool[ki - 1];  // L′
+        Index pooled = 0;                  // the lo ≥ L′ (at least k of them)
+        for (Index c0 = 0; c0 < mi; c0 += kChunk) {
+          const Index len = std::min(kChunk, mi - c0);
+          if (ws.lo.segment(c0, len).maxCoeff() < lower) continue;
+          for (Index i = c0; i < c0 + len; ++i)
+            if (ws.lo(i) >= lower) pool[pooled++] = ws.lo(i);
+        }
+        std::nth_element(pool, pool + (ki - 1), pool + pooled, std::greater<float>());
+        const float threshold = pool[ki - 1];  // L: k items have κ ≥ lo ≥ L
         for (Index c0 = 0; c0 < mi; c0 += kChunk) {
           const Index len = std::min(kChunk, mi - c0);
           if (ws.hi.segment(c0, len).maxCoeff() < threshold) continue;  // no candidate here

@@ -18,10 +18,10 @@
 //   1. Selection, when k < m: S = K Q in float. From S, ‖q‖², ‖k‖² (dot kernels: qᵀk; distance
 //      kernels: ‖q‖² + ‖k‖² − 2 qᵀk) every item gets an interval [lo_i, hi_i] that provably holds
 //      its κ_i: the float error of a d-term dot product is at most γ_d ‖q‖ ‖k‖ (γ_d = d u/(1 − d
-//      u), u = 2⁻²⁴), taken twice over. L = the k-th largest maximum of lo over chunks of ⌊m/k⌋
-//      (at most 16) items, at most the k-th largest lo_i; the candidates are the items with
-//      hi_i ≥ L, a superset of the true I_k(s) (k items have κ ≥ lo ≥ L, every other item
-//      outside the candidates has κ ≤ hi < L). Why not just use S: ‖q‖² + ‖k‖² − 2 qᵀk cancels
+//      u), u = 2⁻²⁴), taken twice over. L = the k-th largest lo_i (selected among the few lo_i
+//      above the k-th largest chunk maximum, a lower bound of it); the candidates are the items
+//      with hi_i ≥ L, a superset of the true I_k(s) (k items have κ ≥ L, every other item has
+//      κ ≤ hi < L). Why not just use S: ‖q‖² + ‖k‖² − 2 qᵀk cancels
 //      near duplicates — with ‖q‖ = 3 and d = 11 its error is ~3e-5 in ‖q − k‖², i.e. 5e-3 in
 //      ‖q − k‖ — and the nearest items are exactly the ones retrieval keeps.
 //   2. Rescoring: the candidates' κ_i and ‖s − s_i‖ are recomputed directly, in double, from the
@@ -94,7 +94,7 @@ struct RetrievalWorkspace {
   Eigen::MatrixXd attention;     // d_s × B, W_kᵀ W_q q / √d in double (attention only)
   Eigen::VectorXd projected;     // d_p, W_q q (attention only)
   Eigen::ArrayXf lo, hi, tmp;    // M, the interval holding κ_i (and scratch)
-  std::vector<float> chunk_max;  // M, the maxima of lo over the phase-1 chunks
+  std::vector<float> chunk_max;  // M, phase 1's chunk maxima of lo, then the lo above them
   std::vector<RetrievalCandidate> candidates;   // M
   Eigen::VectorXd score, dist;                  // M, κ_i and ‖s − s_i‖ of the selected items
   Eigen::VectorXd weights, exponents, scratch;  // M

@@ -6,6 +6,8 @@
 
 #include "agents/nn/layers.h"
 #include "agents/train/config_values.h"
+#include "agents/train/mnemo_pi_config_keys.h"
+#include "agents/train/ppo_config_keys.h"
 #include "core/errors.h"
 #include "envs/registry.h"
 
@@ -17,8 +19,28 @@ using Node = YAML::Node;
 using Key = const std::string&;
 
 // The base keys: applied before every other key of their section (config.h, precedence 1).
+constexpr const char* kBaseKeys[] = {"td3.preset", "ddpg.preset", "mnemo.preset", "ppo.preset",
+                                     "mnemo_pi.preset"};
 bool IsBaseKey(const std::string& key) {
-  return key == "td3.preset" || key == "ddpg.preset" || key == "mnemo.preset";
+  for (const char* base : kBaseKeys)
+    if (key == base) return true;
+  return false;
+}
+
+// The sections a kActive dump and a preset file of `algo` leave out.
+std::vector<std::string> InactiveSections(Algo algo) {
+  switch (algo) {
+    case Algo::kTd3:
+      return {"ddpg", "ppo", "mnemo_pi"};
+    case Algo::kDdpg:
+      return {"td3", "ppo", "mnemo_pi"};
+    case Algo::kPpo:
+      return {"td3", "ddpg", "mnemo"};
+  }
+  return {};
+}
+bool Contains(const std::vector<std::string>& v, const std::string& x) {
+  return std::find(v.begin(), v.end(), x) != v.end();
 }
 
 TD3Options Td3Base(const std::string& name, Key key) {
@@ -81,10 +103,19 @@ DDPGOptions DdpgBase(const std::string& name, Key key) {
         [](const TrainConfig& c) { return V::FormatBool(c.FIELD); }                              \
   }
 
+// "auto" (or null) → unset, else true | false.
+std::optional<bool> AutoBool(const Node& v, Key k) {
+  if (v.IsNull() || (v.IsScalar() && v.Scalar() == "auto")) return std::nullopt;
+  return V::Bool(v, k);
+}
+std::string FormatAutoBool(const std::optional<bool>& b) {
+  return b ? V::FormatBool(*b) : std::string("auto");
+}
+
 std::vector<ConfigKey> BuildKeyTable() {
   std::vector<ConfigKey> keys = {
       // ---- the run and the loop
-      ConfigKey{"train.algo", "td3 | ddpg",
+      ConfigKey{"train.algo", "td3 | ddpg | ppo",
                 [](TrainConfig& c, const Node& v, Key k) {
                   c.algo = ParseAlgo(V::Scalar(v, k, "an algorithm name"), k);
                 },
@@ -106,6 +137,17 @@ std::vector<ConfigKey> BuildKeyTable() {
       MNEMO_INT64_KEY("train.checkpoint_every", checkpoint_every),
       MNEMO_INT_KEY("train.checkpoint_keep", checkpoint_keep),
       MNEMO_BOOL_KEY("train.checkpoint_replay", checkpoint_replay),
+      // ---- the on-policy loop only (IsOnPolicyLoopKey)
+      MNEMO_INT_KEY("train.num_threads", num_threads),
+      ConfigKey{
+          "train.normalize_observation", "auto | true | false",
+          [](TrainConfig& c, const Node& v, Key k) { c.normalize_observation = AutoBool(v, k); },
+          [](const TrainConfig& c) { return FormatAutoBool(c.normalize_observation); }},
+      ConfigKey{"train.normalize_reward", "auto | true | false",
+                [](TrainConfig& c, const Node& v, Key k) { c.normalize_reward = AutoBool(v, k); },
+                [](const TrainConfig& c) { return FormatAutoBool(c.normalize_reward); }},
+      MNEMO_NUMBER_KEY("train.clip_observation", clip_observation),
+      MNEMO_NUMBER_KEY("train.clip_reward", clip_reward),
       // ---- TD3 (agents/td3/td3.h)
       ConfigKey{"td3.preset", "cleanrl | paper | rltools_pendulum",
                 [](TrainConfig& c, const Node& v, Key k) {
@@ -139,6 +181,8 @@ std::vector<ConfigKey> BuildKeyTable() {
       MNEMO_INT64_KEY("ddpg.learning_starts", ddpg.learning_starts),
   };
   for (ConfigKey& k : MnemoConfigKeys()) keys.push_back(std::move(k));
+  for (ConfigKey& k : PpoConfigKeys()) keys.push_back(std::move(k));
+  for (ConfigKey& k : MnemoPiConfigKeys()) keys.push_back(std::move(k));
   return keys;
 }
 
@@ -197,7 +241,7 @@ std::string Suggestion(const std::string& key) {
   }
   const std::vector<std::string> closest = ClosestNames(key, KeyNames(), 1);
   if (!closest.empty()) return "; did you mean " + closest[0] + "?";
-  return "; the sections are train, td3, ddpg and mnemo";
+  return "; the sections are train, td3, ddpg, mnemo, ppo and mnemo_pi";
 }
 
 [[noreturn]] void ThrowAt(const std::string& origin, const std::string& message) {
@@ -277,7 +321,7 @@ void ValidateEnv(const TrainConfig& c) {
                                      (close.empty() ? "" : "; closest registered ids: " + close));
   }
   const std::unique_ptr<envs::Env> env = envs::MakeUnlimited(c.env_id);
-  if (env->action_space().is_discrete())
+  if (!c.on_policy() && env->action_space().is_discrete())
     ThrowInvalid("train.env_id", std::string(ToString(c.algo)) +
                                      " needs a continuous (Box) action space; " + c.env_id +
                                      " has " + env->action_space().ToString() + " (got " +
@@ -314,7 +358,21 @@ void ValidateFields(const TrainConfig& c) {
   c.td3.Validate("td3");
   c.ddpg.Validate("ddpg");
   c.mnemo.Validate("mnemo");
-  if (c.algo == Algo::kTd3)
+  c.ppo.Validate("ppo");
+  c.mnemo_pi.Validate("mnemo_pi");
+  RequireAtLeast(c.num_threads, 1, "train.num_threads");
+  if (!(c.clip_observation > 0.0))
+    ThrowInvalid("train.clip_observation",
+                 "must be > 0 (got " + V::FormatNumber(c.clip_observation) + ")");
+  if (!(c.clip_reward > 0.0))
+    ThrowInvalid("train.clip_reward", "must be > 0 (got " + V::FormatNumber(c.clip_reward) + ")");
+  if (c.algo == Algo::kPpo) {
+    if (c.total_steps < c.ppo.batch_size())
+      ThrowInvalid("train.total_steps",
+                   "must be at least one PPO iteration, ppo.num_envs × ppo.num_steps = " +
+                       std::to_string(c.ppo.batch_size()) + " (got " +
+                       std::to_string(c.total_steps) + ")");
+  } else if (c.algo == Algo::kTd3)
     ValidateAgainstRun("td3", c.td3.learning_starts, c.td3.batch_size, c.td3.buffer_size,
                        c.total_steps);
   else
@@ -352,13 +410,29 @@ Node LoadYamlFile(const std::filesystem::path& path) {
 // ---- Algo --------------------------------------------------------------------------------------
 
 const char* ToString(Algo algo) {
-  return algo == Algo::kDdpg ? "ddpg" : "td3";
+  switch (algo) {
+    case Algo::kDdpg:
+      return "ddpg";
+    case Algo::kTd3:
+      return "td3";
+    case Algo::kPpo:
+      return "ppo";
+  }
+  return "td3";
+}
+
+bool IsOnPolicyLoopKey(const std::string& name) {
+  return name == "train.num_threads" || name == "train.normalize_observation" ||
+         name == "train.normalize_reward" || name == "train.clip_observation" ||
+         name == "train.clip_reward";
 }
 
 Algo ParseAlgo(std::string_view name, std::string_view field) {
   if (name == "td3") return Algo::kTd3;
   if (name == "ddpg") return Algo::kDdpg;
-  ThrowInvalid(field, "unknown algorithm, expected td3 or ddpg (got " + std::string(name) + ")");
+  if (name == "ppo") return Algo::kPpo;
+  ThrowInvalid(field,
+               "unknown algorithm, expected td3, ddpg or ppo (got " + std::string(name) + ")");
 }
 
 // ---- The key table -----------------------------------------------------------------------------
@@ -419,7 +493,7 @@ void ApplyAssignments(TrainConfig& config, const std::vector<ConfigAssignment>& 
     config.origins[a.key] = a.origin;
   };
   // base keys first: the last assignment of each wins (config.h, precedence 1)
-  for (const char* base : {"td3.preset", "ddpg.preset", "mnemo.preset"}) {
+  for (const char* base : kBaseKeys) {
     const ConfigAssignment* last = nullptr;
     for (const ConfigAssignment& a : assignments)
       if (a.key == base) last = &a;
@@ -474,10 +548,12 @@ std::string ToYaml(const TrainConfig& config,
     out += "run:\n";
     for (const auto& [k, v] : run_info) out += "  " + k + ": " + V::FormatString(v) + "\n";
   }
-  const std::string inactive = config.algo == Algo::kTd3 ? "ddpg" : "td3";
+  const std::vector<std::string> inactive = InactiveSections(config.algo);
   std::vector<std::string> open;  // the map headers written so far, outermost first
   for (const ConfigKey& key : ConfigKeys()) {
-    if (sections == YamlSections::kActive && SectionOf(key.name) == inactive) continue;
+    if (sections == YamlSections::kActive && (Contains(inactive, SectionOf(key.name)) ||
+                                              (!config.on_policy() && IsOnPolicyLoopKey(key.name))))
+      continue;
     std::vector<std::string> parts;
     for (std::size_t start = 0;;) {
       const std::size_t dot = key.name.find('.', start);
@@ -538,7 +614,7 @@ std::vector<PresetEntry> LoadPresetFile(Algo algo, const std::filesystem::path& 
   const Node root = LoadYamlFile(path);
   const std::string file = path.string();
   if (!root.IsMap()) ThrowAt(file, "a preset file is a map from entry names to entries");
-  const std::string other = algo == Algo::kTd3 ? "ddpg" : "td3";
+  const std::vector<std::string> other = InactiveSections(algo);
   std::vector<PresetEntry> entries;
   for (auto it = root.begin(); it != root.end(); ++it) {
     PresetEntry entry;
@@ -563,9 +639,9 @@ std::vector<PresetEntry> LoadPresetFile(Algo algo, const std::filesystem::path& 
     Flatten(keys, "", file, entry.assignments);
     for (ConfigAssignment& a : entry.assignments) {
       a.origin += " (" + entry.name + ")";
-      if (SectionOf(a.key) == other)
+      if (Contains(other, SectionOf(a.key)))
         ThrowAt(a.origin, a.key + ": a " + std::string(ToString(algo)) + " preset cannot set the " +
-                              other + " section");
+                              SectionOf(a.key) + " section");
     }
     entries.push_back(std::move(entry));
   }

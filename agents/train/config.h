@@ -2,7 +2,8 @@
 // options, and the loop's settings, addressed by dotted keys that mirror the structs
 // (`td3.gamma`, `td3.actor_optimizer.learning_rate`, `mnemo.retrieval.weighting`,
 // `train.total_steps`). One table of keys (ConfigKeys()) serves the YAML loader, `--set`, the
-// resolved dump (ToYaml) and the unknown-key error, so the four cannot drift apart.
+// resolved dump (ToYaml) and the unknown-key error, so the four cannot drift apart. PPO's
+// sections are ppo.* (agents/train/ppo_config_keys.h) and the on-policy train.* keys below.
 //
 // Where a value comes from, lowest to highest precedence:
 //   1. the algorithm's base options: `td3.preset` / `ddpg.preset` (cleanrl, the default: CleanRL's
@@ -36,21 +37,24 @@
 
 #include "agents/ddpg/ddpg.h"
 #include "agents/mnemo/mnemo_g.h"
+#include "agents/mnemo/mnemo_pi.h"
+#include "agents/ppo/ppo.h"
 #include "agents/td3/td3.h"
 
 namespace mnemo::agents {
 
-enum class Algo { kDdpg, kTd3 };  // PPO joins with its own issue
-const char* ToString(Algo algo);  // "ddpg", "td3"
+enum class Algo { kDdpg, kTd3, kPpo };
+const char* ToString(Algo algo);  // "ddpg", "td3", "ppo"
 Algo ParseAlgo(std::string_view name, std::string_view field = "train.algo");
 
 struct TrainConfig {
   Algo algo = Algo::kTd3;  // train.algo
-  std::string env_id;      // train.env_id, required; a registered id with a Box action space
+  // train.env_id, required; a registered id with a Box action space (PPO: Box or Discrete)
+  std::string env_id;
   // train.total_steps, env steps, > 0. Default 10^6: CleanRL's total_timesteps.
   std::int64_t total_steps = 1'000'000;
   std::uint64_t seed = 0;  // train.seed. Default 0: ours (CleanRL uses 1; the paper 123, 321, 666)
-  bool use_mnemo = false;  // train.mnemo: Mnemo-G in the actor update
+  bool use_mnemo = false;  // train.mnemo: Mnemo-G in the actor update (PPO: Mnemo-π)
 
   std::string td3_preset = "cleanrl";  // td3.preset: the base of td3.*
   TD3Options td3 = TD3Options::CleanRLDefaults();
@@ -58,6 +62,14 @@ struct TrainConfig {
   DDPGOptions ddpg = DDPGOptions::CleanRLDefaults();
   std::string mnemo_preset = "default";  // mnemo.preset: default | literal_alg2
   MnemoGOptions mnemo = MnemoGOptions::Default();
+  // ppo.preset: the base of ppo.* (cleanrl, cleanrl_discrete, paper, rltools_pendulum;
+  // agents/train/ppo_config_keys.h). PPOOptions::total_timesteps follows train.total_steps.
+  std::string ppo_preset = "cleanrl";
+  PPOOptions ppo = PPOOptions::CleanRLContinuous();
+  // mnemo_pi.preset (default | literal_eq17 | literal_alg3) and Mnemo-π's options, read when
+  // train.mnemo is set for PPO (agents/train/mnemo_pi_config_keys.h).
+  std::string mnemo_pi_preset = "default";
+  MnemoPiOptions mnemo_pi = MnemoPiOptions::Default();
 
   // The loop. train.eval_every: env steps between deterministic evaluations, >= 0 (0: only at
   // the end). Default 5,000 with 10 episodes: the TD3 paper's protocol (Fujimoto et al. 2018 §6).
@@ -74,12 +86,26 @@ struct TrainConfig {
   // train.checkpoint_replay: store the replay buffer in checkpoints (exact resume; large files).
   bool checkpoint_replay = true;
 
+  // The on-policy loop only (PPO; agents/train/on_policy_trainer.h), not written for DDPG/TD3.
+  // train.num_threads, >= 1: the vector env's threads (results identical for any count).
+  int num_threads = 1;
+  // train.normalize_observation / train.normalize_reward: unset ("auto") = on for a Box action
+  // space, off for a discrete one (CleanRL's ppo_continuous_action.py wraps NormalizeObservation
+  // and NormalizeReward; its ppo.py for CartPole does not).
+  std::optional<bool> normalize_observation;
+  std::optional<bool> normalize_reward;
+  // train.clip_observation / train.clip_reward, > 0: the normalised values are clipped to
+  // [−c, c] (CleanRL's TransformObservation / TransformReward with np.clip(·, −10, 10)).
+  double clip_observation = 10.0;
+  double clip_reward = 10.0;
+
   // Where the task preset came from ("<file>: <entry> (<provenance>)"), or why there is none.
   std::string preset_source;
   // key → where its value was last set ("run.yaml:12", "--set", ...); used by Validate's errors.
   std::map<std::string, std::string> origins;
 
   std::uint64_t EvalSeed() const { return eval_seed ? *eval_seed : seed + 10'007; }
+  bool on_policy() const { return algo == Algo::kPpo; }
   // The options of every section (td3.Validate("td3"), ...), the loop fields, warm-up and batch
   // against the run, and the env: registered (else the closest ids are suggested) and with a Box
   // action space (DDPG and TD3 refuse a discrete one). Errors carry the key's origin.
@@ -95,10 +121,12 @@ struct ConfigKey {
   // The current value as YAML text that `set` reads back to the same value ("0.98", "[64, 64]").
   std::string (*get)(const TrainConfig&);
 };
-// Every key, in dump order: train.*, td3.*, ddpg.*, mnemo.*.
+// Every key, in dump order: train.*, td3.*, ddpg.*, mnemo.*, ppo.*, mnemo_pi.*.
 const std::vector<ConfigKey>& ConfigKeys();
 // The mnemo.* part of the table (agents/train/mnemo_config_keys.cc).
 std::vector<ConfigKey> MnemoConfigKeys();
+// True for the train.* keys only the on-policy loop reads (left out of DDPG/TD3 dumps).
+bool IsOnPolicyLoopKey(const std::string& name);
 
 // One value to set, with its origin: what the YAML loader, --set and the presets produce.
 struct ConfigAssignment {
@@ -120,7 +148,8 @@ void LoadYamlFileInto(TrainConfig& config, const std::filesystem::path& path);
 void ApplySet(TrainConfig& config, std::string_view assignment);
 
 // The resolved config as YAML, nested by section. kActive writes train.*, the algorithm's own
-// section and mnemo.*; kAll writes every section. `run_info` goes first, under `run:`.
+// section and its memory's (mnemo.* for DDPG/TD3); kAll writes every section. `run_info` goes
+// first, under `run:`.
 enum class YamlSections { kActive, kAll };
 std::string ToYaml(const TrainConfig& config,
                    YamlSections sections = YamlSections::kActive,

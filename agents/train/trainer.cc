@@ -19,6 +19,7 @@
 #include "agents/mnemo/mnemo_g.h"
 #include "agents/train/checkpoint.h"
 #include "agents/train/off_policy_agent.h"
+#include "agents/train/on_policy_trainer.h"
 #include "core/errors.h"
 #include "core/rng.h"
 #include "envs/env.h"
@@ -36,10 +37,15 @@ constexpr const char* kEvalFile = "eval.csv";
 constexpr int kRecentEpisodes = 10;
 constexpr const char* kWriteProbe = ".mnemo-write-probe";
 
-// No entry but, possibly, the write probe of CheckOutputDirectory.
+// No entry but, possibly, the write probe of CheckOutputDirectory and the temporary file of an
+// interrupted atomic config.yaml write (WriteFileAtomically's "config.yaml.tmp-<pid>"): a run
+// killed before its config.yaml existed never started.
 bool EmptyApartFromProbe(const fs::path& dir) {
-  for (const fs::directory_entry& e : fs::directory_iterator(dir))
-    if (e.path().filename() != kWriteProbe) return false;
+  const std::string tmp_prefix = std::string(kConfigFile) + ".tmp-";
+  for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name != kWriteProbe && name.rfind(tmp_prefix, 0) != 0) return false;
+  }
   return true;
 }  // "recent return": the mean of the last 10 episodes
 
@@ -356,6 +362,7 @@ void CheckOutputDirectory(const TrainRunOptions& run) {
 }
 
 TrainSummary RunTraining(const TrainConfig& config, const TrainRunOptions& run) {
+  if (config.algo == Algo::kPpo) return RunOnPolicyTraining(config, run);
   config.Validate();
   CheckOutputDirectory(run);
   const auto start = std::chrono::steady_clock::now();
@@ -634,6 +641,8 @@ LoadedRunEvaluation EvaluateRun(const fs::path& run_dir,
   TrainConfig config;
   LoadYamlFileInto(config, config_path);
   config.Validate();
+  if (config.algo == Algo::kPpo)
+    return EvaluateOnPolicyRun(config, run_dir, episodes, first_seed, checkpoint);
 
   LoadedRunEvaluation out;
   Checkpoint c;

@@ -65,11 +65,12 @@ struct TrainArgs {
 int RunTrain(const TrainArgs& a, CLI::App& cmd) {
   agents::TrainRunOptions run;
   run.progress = a.quiet ? nullptr : &std::cerr;
-  // For the resume tests: die by SIGKILL right after step N (a real kill, not a clean stop).
+  // For the resume tests: die by SIGKILL right after the first reported step >= N (a real kill,
+  // not a clean stop; the on-policy loop reports every vector step, num_envs env steps apart).
   if (const char* at = std::getenv("MNEMO_TRAIN_SIGKILL_AT_STEP"); at != nullptr && *at != '\0') {
     const std::int64_t kill_step = std::atoll(at);
     run.after_step = [kill_step](std::int64_t step) {
-      if (step == kill_step) std::raise(SIGKILL);
+      if (step >= kill_step) std::raise(SIGKILL);
       return true;
     };
   }
@@ -116,8 +117,10 @@ int RunTrain(const TrainArgs& a, CLI::App& cmd) {
   if (!a.quiet)
     std::cerr << fmt::format("mnemo train: {} on {}{}, {} steps, seed {} -> {}\n",
                              agents::ToString(config.algo), config.env_id,
-                             config.use_mnemo ? " + Mnemo-G" : "", config.total_steps, config.seed,
-                             run.out_dir.string());
+                             !config.use_mnemo    ? ""
+                             : config.on_policy() ? " + Mnemo-pi"
+                                                  : " + Mnemo-G",
+                             config.total_steps, config.seed, run.out_dir.string());
   agents::TrainSummary s;
   try {
     s = agents::RunTraining(config, run);
@@ -144,8 +147,10 @@ void AddTrainCommand(CLI::App& app) {
   auto args = std::make_shared<TrainArgs>();
   CLI::App* cmd = app.add_subcommand(
       "train", "Train DDPG or TD3, with or without Mnemo-G, on a registered task");
-  cmd->add_option("--algo", args->algo, "ddpg | td3 (default td3)");
-  cmd->add_flag("--mnemo", args->mnemo, "Mnemo-G in the actor update (mnemo.* keys)");
+  cmd->add_option("--algo", args->algo, "ddpg | td3 | ppo (default td3)");
+  cmd->add_flag("--mnemo", args->mnemo,
+                "Mnemo-G in the actor update (DDPG/TD3, mnemo.* keys) or Mnemo-pi in the PPO "
+                "update (mnemo_pi.* keys)");
   cmd->add_option("--env", args->env, "task id (mnemo env list)");
   cmd->add_option("--steps", args->steps, "environment steps (train.total_steps)");
   cmd->add_option("--seed", args->seed_text, "run seed (train.seed)");

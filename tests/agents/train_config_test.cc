@@ -120,6 +120,73 @@ const std::map<std::string, std::string>& NonDefaultValues() {
       {"mnemo.store_states", "environment"},
       {"mnemo.store_per_update", "17"},
       {"mnemo.clock", "actor_updates"},
+      // the on-policy loop and PPO (agents/train/ppo_config_keys.h)
+      {"train.num_threads", "3"},
+      {"train.normalize_observation", "true"},
+      {"train.normalize_reward", "false"},
+      {"train.clip_observation", "5"},
+      {"train.clip_reward", "4"},
+      {"ppo.preset", "paper"},
+      {"ppo.num_envs", "2"},
+      {"ppo.num_steps", "512"},
+      {"ppo.gamma", "0.97"},
+      {"ppo.gae_lambda", "0.9"},
+      {"ppo.update_epochs", "3"},
+      {"ppo.num_minibatches", "8"},
+      {"ppo.clip_coef", "0.1"},
+      {"ppo.clip_vloss", "false"},
+      {"ppo.vf_coef", "0.7"},
+      {"ppo.ent_coef", "0.02"},
+      {"ppo.max_grad_norm", "1.5"},
+      {"ppo.optimizer.learning_rate", "0.001"},
+      {"ppo.optimizer.beta1", "0.8"},
+      {"ppo.optimizer.beta2", "0.99"},
+      {"ppo.optimizer.eps", "1e-07"},
+      {"ppo.anneal_lr", "false"},
+      {"ppo.target_kl", "0.015"},
+      {"ppo.norm_adv", "false"},
+      {"ppo.actor_hidden", "[16, 8]"},
+      {"ppo.critic_hidden", "[32]"},
+      {"ppo.activation", "relu"},
+      {"ppo.mean_head", "tanh"},
+      {"ppo.initial_std", "0.5"},
+      {"ppo.hidden_gain", "1"},
+      {"ppo.actor_output_gain", "0.1"},
+      {"ppo.critic_output_gain", "0.5"},
+      // Mnemo-π (agents/train/mnemo_pi_config_keys.h)
+      {"mnemo_pi.preset", "literal_alg3"},
+      {"mnemo_pi.form", "align_kl_penalty"},
+      {"mnemo_pi.memory.capacity", "4321"},
+      {"mnemo_pi.memory.eviction", "reservoir"},
+      {"mnemo_pi.memory.seed", "5"},
+      {"mnemo_pi.retrieval.similarity.kernel", "cosine"},
+      {"mnemo_pi.retrieval.similarity.alpha", "0.3"},
+      {"mnemo_pi.retrieval.similarity.eps", "1e-06"},
+      {"mnemo_pi.retrieval.weighting", "median_softmax"},
+      {"mnemo_pi.retrieval.temperature", "0.5"},
+      {"mnemo_pi.retrieval.k", "7"},
+      {"mnemo_pi.retrieval.k_min", "2"},
+      {"mnemo_pi.retrieval.k_max", "40"},
+      {"mnemo_pi.history", "mixture"},
+      {"mnemo_pi.alignment.rho", "2.5"},
+      {"mnemo_pi.alignment.kl", "reverse"},
+      {"mnemo_pi.period", "3"},
+      {"mnemo_pi.store_per_iteration", "100"},
+      {"mnemo_pi.store_before_retrieval", "true"},
+      {"mnemo_pi.penalty_coef", "0.25"},
+      {"mnemo_pi.sinkhorn.epsilon", "0.05"},
+      {"mnemo_pi.sinkhorn.max_iter", "200"},
+      {"mnemo_pi.sinkhorn.tol", "1e-07"},
+      {"mnemo_pi.sinkhorn.domain", "plain"},
+      {"mnemo_pi.sample_fusion.samples", "32"},
+      {"mnemo_pi.sample_fusion.sinkhorn.epsilon", "0.05"},
+      {"mnemo_pi.sample_fusion.sinkhorn.max_iter", "200"},
+      {"mnemo_pi.sample_fusion.sinkhorn.tol", "1e-07"},
+      {"mnemo_pi.sample_fusion.sinkhorn.domain", "plain"},
+      {"mnemo_pi.sample_fusion.transport", "barycentric_projection"},
+      {"mnemo_pi.sample_fusion.ddof", "1"},
+      {"mnemo_pi.sample_fusion.std_floor", "0.001"},
+      {"mnemo_pi.fusion_seed", "11"},
   };
   return values;
 }
@@ -268,9 +335,9 @@ TEST(TrainConfig, FileErrorsNameFileLineKeyAndValue) {
 
   const fs::path wrong_section = dir.Write("d.yaml", "\ngamma: 0.9\n");
   r.config_files = {wrong_section};
-  EXPECT_EQ(
-      ErrorOf([&] { ResolveTrainConfig(r); }),
-      wrong_section.string() + ":2: gamma: unknown key; did you mean td3.gamma or ddpg.gamma?");
+  EXPECT_EQ(ErrorOf([&] { ResolveTrainConfig(r); }),
+            wrong_section.string() +
+                ":2: gamma: unknown key; did you mean td3.gamma, ddpg.gamma or ppo.gamma?");
 
   const fs::path syntax = dir.Write("e.yaml", "td3:\n  gamma: [0.9\n");
   r.config_files = {syntax};

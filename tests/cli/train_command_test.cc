@@ -217,7 +217,9 @@ TEST(TrainCommand, BadConfigurationsAreRefusedBeforeTraining) {
   const std::string o = out.string();
   ExpectRefused({"train", "--algo", "td3", "--env", "CartPole-v1", "--out", o}, "CartPole-v1", out);
   ExpectRefused({"train", "--algo", "td3", "--env", "CartPole-v1", "--out", o}, "Discrete", out);
-  ExpectRefused({"train", "--algo", "ppo", "--env", "Pendulum-v1", "--out", o}, "ppo", out);
+  ExpectRefused({"train", "--algo", "ppo", "--env", "Pendulum-v1", "--set", "ppo.num_minibatches=7",
+                 "--out", o},
+                "ppo.num_minibatches", out);
   ExpectRefused({"train", "--env", "Pendulum-v1", "--set", "td3.gama=0.9", "--out", o}, "td3.gamma",
                 out);
   ExpectRefused({"train", "--env", "Pendulum-v1", "--set", "td3.gamma=1.5", "--out", o}, "1.5",
@@ -290,6 +292,178 @@ TEST(TrainCommand, ResumeRefusesAnEditedConfig) {
   EXPECT_EQ(run.exit_code, 2) << run.err;
   EXPECT_NE(run.err.find("differs from the configuration"), std::string::npos) << run.err;
   EXPECT_NE(run.err.find("tau: 0.5"), std::string::npos) << run.err;
+}
+
+// ---- PPO (agents/train/on_policy_trainer.h)
+// ------------------------------------------------------
+
+// A short PPO run that does everything: 2 copies x 256 steps (12 iterations of 512 env steps),
+// Pendulum's 200-step truncations (bootstrapped from the final observation), observation and
+// reward normalisation, checkpoints after the iterations at or past multiples of 1500 steps
+// (steps 1536, 3072, 4608, 6144), evaluations every 2048 steps.
+std::vector<std::string> PpoShortRun(const std::string& env,
+                                     bool mnemo,
+                                     const fs::path& out,
+                                     const std::string& steps = "6144") {
+  std::vector<std::string> args = {"train",    "--algo",
+                                   "ppo",      "--env",
+                                   env,        "--steps",
+                                   steps,      "--seed",
+                                   "3",        "--quiet",
+                                   "--preset", "none",
+                                   "--set",    "ppo.num_envs=2",
+                                   "--set",    "ppo.num_steps=256",
+                                   "--set",    "ppo.num_minibatches=4",
+                                   "--set",    "ppo.update_epochs=2",
+                                   "--set",    "ppo.actor_hidden=[32,32]",
+                                   "--set",    "ppo.critic_hidden=[32,32]",
+                                   "--set",    "train.checkpoint_every=1500",
+                                   "--set",    "train.eval_every=2048",
+                                   "--set",    "train.eval_episodes=2",
+                                   "--out",    out.string()};
+  if (mnemo) args.push_back("--mnemo");
+  return args;
+}
+
+// As ExpectResumeAfterKillIsExact, for PPO: the kill comes at the first vector step >= kill_step,
+// inside a rollout or right after an iteration's rows.
+void ExpectPpoResumeAfterKillIsExact(const std::string& env,
+                                     bool mnemo,
+                                     int kill_step,
+                                     const std::string& name) {
+  const fs::path reference = FreshDir(name + "_reference");
+  const fs::path killed = FreshDir(name + "_killed");
+  const RunResult full = RunMnemo(PpoShortRun(env, mnemo, reference), RunOptions().Timeout(120));
+  ASSERT_TRUE(full.Exited() && full.exit_code == 0) << full.Describe() << full.err;
+  RunOptions kill = RunOptions().Timeout(120);
+  kill.Env("MNEMO_TRAIN_SIGKILL_AT_STEP", std::to_string(kill_step));
+  const RunResult first = RunMnemo(PpoShortRun(env, mnemo, killed), kill);
+  ASSERT_EQ(first.signal, SIGKILL) << first.Describe() << first.err;
+  ASSERT_TRUE(fs::exists(killed / "checkpoints")) << "no checkpoint before the kill";
+  EXPECT_LT(CountLines(ReadFile((killed / "progress.csv").string())),
+            CountLines(ReadFile((reference / "progress.csv").string())));
+  const RunResult resumed =
+      RunMnemo({"train", "--resume", killed.string(), "--quiet"}, RunOptions().Timeout(120));
+  ASSERT_TRUE(resumed.Exited() && resumed.exit_code == 0) << resumed.Describe() << resumed.err;
+  ExpectSameRunFiles(reference, killed);
+  // timing.csv (wall-clock) has one row per iteration in both
+  EXPECT_EQ(CountLines(ReadFile((killed / "timing.csv").string())),
+            CountLines(ReadFile((reference / "timing.csv").string())));
+}
+
+TEST(TrainCommand, PpoResumesExactlyAfterSigkillInsideARollout) {
+  MNEMO_REQUIRE_MNEMO_BINARY();
+  // Step 4002 is inside iteration 8 (3584 < 4002 < 4096); the last checkpoint is at 3072, and
+  // iteration 7's rows (3584) and Pendulum episodes were written after it.
+  ExpectPpoResumeAfterKillIsExact("Pendulum-v1", false, 4001, "ppo_pendulum");
+}
+
+TEST(TrainCommand, PpoResumesExactlyAfterSigkillAtAnIterationBoundary) {
+  MNEMO_REQUIRE_MNEMO_BINARY();
+  // Right after iteration 5's rows (step 2560), between the checkpoints at 1536 and 3072; CartPole:
+  // discrete actions, terminations, no normalisation.
+  ExpectPpoResumeAfterKillIsExact("CartPole-v1", false, 2560, "ppo_cartpole");
+}
+
+TEST(TrainCommand, PpoWithMnemoResumesExactlyAfterSigkill) {
+  MNEMO_REQUIRE_MNEMO_BINARY();
+  ExpectPpoResumeAfterKillIsExact("Pendulum-v1", true, 5000, "ppo_pendulum_mnemo");
+  ExpectPpoResumeAfterKillIsExact("CartPole-v1", true, 3333, "ppo_cartpole_mnemo");
+}
+
+TEST(TrainCommand, PpoKilledFromOutsideAtAnyMomentResumesExactly) {
+  MNEMO_REQUIRE_MNEMO_BINARY();
+  // 48 iterations (a few hundred ms), so that most kills land inside the run
+  const std::string kLong = "24576";
+  const fs::path reference = FreshDir("ppo_outside_reference");
+  const RunResult full =
+      RunMnemo(PpoShortRun("Pendulum-v1", true, reference, kLong), RunOptions().Timeout(120));
+  ASSERT_TRUE(full.Exited() && full.exit_code == 0) << full.Describe() << full.err;
+  for (double seconds : {0.002, 0.03, 0.1, 0.25}) {
+    const fs::path killed = FreshDir("ppo_outside_killed");
+    RunOptions kill = RunOptions().Timeout(seconds);
+    kill.timeout_signal = SIGKILL;
+    const RunResult first = RunMnemo(PpoShortRun("Pendulum-v1", true, killed, kLong), kill);
+    ASSERT_TRUE(first.started);
+    if (!fs::exists(killed / "config.yaml")) {
+      const RunResult again =
+          RunMnemo(PpoShortRun("Pendulum-v1", true, killed, kLong), RunOptions().Timeout(120));
+      ASSERT_TRUE(again.Exited() && again.exit_code == 0) << again.Describe() << again.err;
+      ExpectSameRunFiles(reference, killed);
+      continue;
+    }
+    const RunResult resumed =
+        RunMnemo({"train", "--resume", killed.string(), "--quiet"}, RunOptions().Timeout(120));
+    ASSERT_TRUE(resumed.Exited() && resumed.exit_code == 0)
+        << "killed after " << seconds << " s: " << resumed.Describe() << resumed.err;
+    ExpectSameRunFiles(reference, killed);
+  }
+}
+
+// The vector env's thread count changes nothing but the speed.
+TEST(TrainCommand, PpoRunsAreIdenticalForAnyThreadCount) {
+  MNEMO_REQUIRE_MNEMO_BINARY();
+  const fs::path one = FreshDir("ppo_threads_1");
+  const fs::path two = FreshDir("ppo_threads_2");
+  std::vector<std::string> a = PpoShortRun("Pendulum-v1", false, one);
+  std::vector<std::string> b = PpoShortRun("Pendulum-v1", false, two);
+  b.insert(b.end() - 2, {"--set", "train.num_threads=2"});
+  const RunResult ra = RunMnemo(a, RunOptions().Timeout(120));
+  const RunResult rb = RunMnemo(b, RunOptions().Timeout(120));
+  ASSERT_TRUE(ra.Exited() && ra.exit_code == 0) << ra.Describe() << ra.err;
+  ASSERT_TRUE(rb.Exited() && rb.exit_code == 0) << rb.Describe() << rb.err;
+  EXPECT_NE(ReadFile((two / "config.yaml").string()).find("num_threads: 2"), std::string::npos);
+  for (const char* f : {"progress.csv", "episodes.csv", "eval.csv"})
+    EXPECT_EQ(ReadFile((one / f).string()), ReadFile((two / f).string())) << f << " differs";
+}
+
+// `mnemo eval` on a PPO run: the deterministic policy with the checkpoint's frozen statistics
+// reproduces the run's own final evaluation (same episodes: the run's eval seeds).
+TEST(TrainCommand, PpoEvalReproducesTheFinalEvaluation) {
+  MNEMO_REQUIRE_MNEMO_BINARY();
+  const fs::path out = FreshDir("ppo_eval");
+  const RunResult run = RunMnemo(PpoShortRun("Pendulum-v1", false, out), RunOptions().Timeout(120));
+  ASSERT_TRUE(run.Exited() && run.exit_code == 0) << run.Describe() << run.err;
+  const RunResult e = RunMnemo({"eval", out.string(), "--episodes", "2"}, RunOptions().Timeout(60));
+  ASSERT_TRUE(e.Exited() && e.exit_code == 0) << e.Describe() << e.err;
+  const std::string eval_csv = ReadFile((out / "eval.csv").string());
+  std::istringstream rows(eval_csv);
+  std::string line, last;
+  while (std::getline(rows, line))
+    if (!line.empty()) last = line;
+  ASSERT_EQ(last.rfind("6144,", 0), 0u) << last;
+  const double run_mean = std::stod(last.substr(5, last.find(',', 5) - 5));
+  const std::smatch m = [&] {
+    std::smatch match;
+    static const std::regex re("mean return (-?[0-9.e+-]+)");
+    std::regex_search(e.out, match, re);
+    return match;
+  }();
+  ASSERT_FALSE(m.empty()) << e.out;
+  // the mean is printed with 2 decimals: it agrees to within the rounding, 0.005
+  EXPECT_NEAR(std::stod(m[1].str()), run_mean, 0.0051) << e.out;
+}
+
+TEST(TrainCommand, PpoBadConfigurationsAreRefusedBeforeTraining) {
+  MNEMO_REQUIRE_MNEMO_BINARY();
+  const fs::path out = FreshDir("ppo_refused");
+  const std::string o = out.string();
+  // 2 x 256 = 512 columns: 3 minibatches do not divide them
+  ExpectRefused({"train", "--algo", "ppo", "--env", "Pendulum-v1", "--set", "ppo.num_envs=2",
+                 "--set", "ppo.num_steps=256", "--set", "ppo.num_minibatches=3", "--out", o},
+                "ppo.num_minibatches", out);
+  ExpectRefused({"train", "--algo", "ppo", "--env", "CartPole-v1", "--steps", "100", "--out", o},
+                "train.total_steps", out);
+  ExpectRefused({"train", "--algo", "ppo", "--env", "CartPole-v1", "--set", "train.num_threads=0",
+                 "--out", o},
+                "train.num_threads", out);
+  ExpectRefused(
+      {"train", "--algo", "ppo", "--env", "CartPole-v1", "--set", "ppo.gamma=1.5", "--out", o},
+      "1.5", out);
+  ExpectRefused(
+      {"train", "--algo", "ppo", "--env", "CartPole-v1", "--set", "ppo.preset=zoo", "--out", o},
+      "ppo.preset", out);
+  ExpectRefused({"train", "--algo", "ddpg", "--env", "CartPole-v1", "--out", o}, "Discrete", out);
 }
 
 }  // namespace
