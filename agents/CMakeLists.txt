@@ -24,11 +24,13 @@ install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/train/presets/
 # The element-wise update loops are vectorised per ISA level (target_clones, elementwise.h):
 # errno-free sqrt and the dynamic cost model let GCC vectorise them at -O2 (neither changes a
 # result); -ffp-contract=off keeps GCC from fusing a·b + c in the AVX clones, which would.
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/nn/elementwise.cc PROPERTIES
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/nn/elementwise.cc
+                            ${CMAKE_CURRENT_SOURCE_DIR}/mnemo/selection_loops.cc PROPERTIES
   COMPILE_OPTIONS "-fno-math-errno;-fvect-cost-model=dynamic;-ffp-contract=off")
 # Under the sanitizers the loops stay single-ISA: an ifunc resolver runs before the sanitizer
 # runtime is initialised, and the instrumented resolver crashes ThreadSanitizer at start-up.
 if(NOT MNEMO_SANITIZE STREQUAL "OFF")
-  set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/nn/elementwise.cc APPEND PROPERTY
+  set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/nn/elementwise.cc
+                      ${CMAKE_CURRENT_SOURCE_DIR}/mnemo/selection_loops.cc APPEND PROPERTY
                COMPILE_DEFINITIONS MNEMO_NO_ISA_CLONES)
 endif()

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "agents/mnemo/float_checks.h"
+#include "agents/mnemo/selection_loops.h"
 #include "core/errors.h"
 
 namespace mnemo::batched {
@@ -16,8 +17,7 @@ using Eigen::Index;
 // never holds the whole batch.
 constexpr Index kBlock = 32;
 constexpr float kUnit = 0x1p-24f;   // u, the float32 unit roundoff
-constexpr Index kChunk = 64;        // items per vectorised skip test in phase 1
-constexpr Index kSelectChunk = 16;  // items per chunk maximum of the phase-1 threshold
+constexpr Index kSelectChunk = 16;  // items per group maximum of the phase-1 threshold
 
 // (κ desc, logical index asc): reference/retrieval.h's strict total order.
 bool Before(const RetrievalCandidate& a, const RetrievalCandidate& b) {
@@ -101,9 +101,12 @@ void ScoreIntervals(const GradientMemory& memory,
     case SimilarityKernel::kInverseDistance:
       // Both decrease with D = ‖q − k‖² = ‖q‖² + ‖k‖² − 2 qᵀk: select on −D. |error of D| ≤
       // g (‖q‖ + ‖k‖)² / 2 (2 γ_d ‖q‖ ‖k‖ from the product, a few u (‖q‖ + ‖k‖)² from the rest).
-      centre = -(nq + k_sq - 2.0f * s);
-      width = g * (qn + k_norm).square();
-      break;
+      // centre = −(nq + k_sq − 2 s), width = g (qn + k_norm)², then the same two lines as below,
+      // in one vectorised loop (selection_loops.h).
+      selection::EuclideanIntervals(s_data, memory.key_squared_norms(), memory.key_norms(),
+                                    static_cast<std::size_t>(m), nq, qn, g, lo_out.data(),
+                                    hi_out.data());
+      return;
     case SimilarityKernel::kCosine:
       // cos = qᵀk / (‖q‖ ‖k‖ + ε): |error| ≤ γ_d ‖q‖ ‖k‖ / (‖q‖ ‖k‖ + ε) + a few u ≤ g + slack.
       centre = s / (qn * k_norm + eps);
@@ -256,7 +259,10 @@ void EnsureSize(Matrix& x, Index rows, Index cols) {
 
 }  // namespace
 
-void RetrievalWorkspace::Reserve(Index capacity, Index state_dim, Index batch, std::size_t k_cap) {
+void RetrievalWorkspace::Reserve(Index capacity,
+                                 Index state_dim,
+                                 Index batch,
+                                 std::size_t /*k_cap*/) {
   const Index block = std::min(batch, kBlock);
   if (scores.rows() < capacity || scores.cols() < block) scores.resize(capacity, block);
   EnsureSize(gemm_queries, state_dim, batch);
@@ -274,8 +280,10 @@ void RetrievalWorkspace::Reserve(Index capacity, Index state_dim, Index batch, s
   }
   if (candidates.size() < static_cast<std::size_t>(capacity))
     candidates.resize(static_cast<std::size_t>(capacity));
-  if (chunk_max.size() < static_cast<std::size_t>(capacity))
+  if (chunk_max.size() < static_cast<std::size_t>(capacity)) {
     chunk_max.resize(static_cast<std::size_t>(capacity));
+    hits.resize(static_cast<std::size_t>(capacity));
+  }
   gemm.Reserve(capacity, block, state_dim);  // the largest product: every m <= M fits
 }
 
@@ -373,38 +381,27 @@ void RetrieveBatch(const GradientMemory& memory,
         ScoreIntervals(memory, mi, ws.scores.col(bb).data(), q_sq, att_norm, sim, ws.lo, ws.hi,
                        ws.tmp);
         // L = the k-th largest lo, found in two steps. L′ = the k-th largest of the maxima of lo
-        // over chunks of c = ⌊m/k⌋ (at most kSelectChunk) items, so that there are at least k
-        // chunks: k items (one in each of k chunks) have lo ≥ L′, so L′ <= L. Then L is the k-th
-        // largest of the few lo ≥ L′. Both steps run over short arrays or vectorised maxima.
-        const Index c = std::max<Index>(1, std::min<Index>(kSelectChunk, mi / ki));
-        const Index full = mi / c, tail = mi - full * c;
+        // over G >= k disjoint groups of about kSelectChunk items (i ≡ j mod G): k items (one in
+        // each of k groups) have lo ≥ L′, so L′ <= L. Then L is the k-th largest of the few
+        // lo ≥ L′. Both steps run over short arrays or vectorised passes.
+        const Index chunks = std::min(mi, std::max(ki, (mi + kSelectChunk - 1) / kSelectChunk));
         float* pool = ws.chunk_max.data();
-        Eigen::Map<Eigen::RowVectorXf>(pool, full) =
-            Eigen::Map<const Eigen::MatrixXf>(ws.lo.data(), c, full).colwise().maxCoeff();
-        if (tail > 0) pool[full] = ws.lo.segment(full * c, tail).maxCoeff();
-        const Index chunks = full + (tail > 0 ? 1 : 0);
+        selection::GroupMaxima(ws.lo.data(), static_cast<std::size_t>(mi),
+                               static_cast<std::size_t>(chunks), pool);
         std::nth_element(pool, pool + (ki - 1), pool + chunks, std::greater<float>());
         const float lower = pool[ki - 1];  // L′
-        Index pooled = 0;                  // the lo ≥ L′ (at least k of them)
-        for (Index c0 = 0; c0 < mi; c0 += kChunk) {
-          const Index len = std::min(kChunk, mi - c0);
-          if (ws.lo.segment(c0, len).maxCoeff() < lower) continue;
-          for (Index i = c0; i < c0 + len; ++i)
-            if (ws.lo(i) >= lower) pool[pooled++] = ws.lo(i);
-        }
+        // The lo ≥ L′, at least k of them.
+        const auto pooled = static_cast<Index>(
+            selection::CollectAtLeast(ws.lo.data(), static_cast<std::size_t>(mi), lower, pool));
         std::nth_element(pool, pool + (ki - 1), pool + pooled, std::greater<float>());
         const float threshold = pool[ki - 1];  // L: k items have κ ≥ lo ≥ L
-        for (Index c0 = 0; c0 < mi; c0 += kChunk) {
-          const Index len = std::min(kChunk, mi - c0);
-          if (ws.hi.segment(c0, len).maxCoeff() < threshold) continue;  // no candidate here
-          for (Index i = c0; i < c0 + len; ++i) {
-            if (ws.hi(i) >= threshold) {
-              cand[n_cand] = Rescore(memory.keys(), static_cast<std::size_t>(i), q, q_sq, att, sim);
-              cand[n_cand].logical =
-                  static_cast<std::uint32_t>(memory.Logical(static_cast<std::size_t>(i)));
-              ++n_cand;
-            }
-          }
+        const std::size_t hits = selection::CollectIndicesAtLeast(
+            ws.hi.data(), static_cast<std::size_t>(mi), threshold, ws.hits.data());
+        for (std::size_t h = 0; h < hits; ++h) {
+          const std::size_t i = ws.hits[h];
+          cand[n_cand] = Rescore(memory.keys(), i, q, q_sq, att, sim);
+          cand[n_cand].logical = static_cast<std::uint32_t>(memory.Logical(i));
+          ++n_cand;
         }
         MNEMO_CHECK(n_cand >= k) << n_cand << " candidates for k = " << k;
         // Phase 2: I_k(s) by (κ desc, logical asc), over the preallocated candidate buffer.

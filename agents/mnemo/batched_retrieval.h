@@ -88,13 +88,14 @@ struct RetrievalWorkspace {
                Eigen::Index batch,
                std::size_t k_cap);
 
-  Eigen::MatrixXf scores;        // M × kBlock, S = K Q for one block of queries
-  Eigen::MatrixXf gemm_queries;  // d_s × B, Q (attention: the float W_kᵀ W_q q / √d)
-  Eigen::MatrixXd query;         // d_s × B, the queries in double
-  Eigen::MatrixXd attention;     // d_s × B, W_kᵀ W_q q / √d in double (attention only)
-  Eigen::VectorXd projected;     // d_p, W_q q (attention only)
-  Eigen::ArrayXf lo, hi, tmp;    // M, the interval holding κ_i (and scratch)
-  std::vector<float> chunk_max;  // M, phase 1's chunk maxima of lo, then the lo above them
+  Eigen::MatrixXf scores;           // M × kBlock, S = K Q for one block of queries
+  Eigen::MatrixXf gemm_queries;     // d_s × B, Q (attention: the float W_kᵀ W_q q / √d)
+  Eigen::MatrixXd query;            // d_s × B, the queries in double
+  Eigen::MatrixXd attention;        // d_s × B, W_kᵀ W_q q / √d in double (attention only)
+  Eigen::VectorXd projected;        // d_p, W_q q (attention only)
+  Eigen::ArrayXf lo, hi, tmp;       // M, the interval holding κ_i (and scratch)
+  std::vector<float> chunk_max;     // M, phase 1's group maxima of lo, then the lo above them
+  std::vector<std::uint32_t> hits;  // M, the slots with hi ≥ L (phase 1's candidates)
   std::vector<RetrievalCandidate> candidates;   // M
   Eigen::VectorXd score, dist;                  // M, κ_i and ‖s − s_i‖ of the selected items
   Eigen::VectorXd weights, exponents, scratch;  // M
