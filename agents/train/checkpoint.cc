@@ -1,6 +1,7 @@
 #include "agents/train/checkpoint.h"
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -255,7 +256,17 @@ Checkpoint ReadCheckpoint(const std::filesystem::path& path) {
 // ---- CheckpointDirectory ---------------------------------------------------------------------
 
 CheckpointDirectory::CheckpointDirectory(std::filesystem::path run_dir)
-    : dir_(std::move(run_dir) / "checkpoints") {}
+    : run_dir_(std::move(run_dir)), dir_(run_dir_ / "checkpoints") {}
+
+CheckpointDirectory::Loaded CheckpointDirectory::ChosenOrLatest(
+    const std::filesystem::path& chosen) const {
+  if (!chosen.empty()) return Loaded{Entry{0, chosen}, ReadCheckpoint(chosen)};
+  std::optional<Loaded> latest = Latest();
+  if (!latest)
+    throw InvalidArgument(
+        fmt::format("{}: no valid checkpoint in {}", run_dir_.string(), dir_.string()));
+  return std::move(*latest);
+}
 
 std::filesystem::path CheckpointDirectory::PathFor(std::int64_t step) const {
   constexpr std::int64_t kLimit = 1'000'000'000'000;  // 10^12: 12 digits

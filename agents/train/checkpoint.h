@@ -121,7 +121,12 @@ class CheckpointDirectory {
   // a successful write, so the newest is valid) and returns the deleted paths. keep >= 1.
   std::vector<std::filesystem::path> Prune(int keep) const;
 
+  // The checkpoint `mnemo eval` reads: `chosen` if not empty (ReadCheckpoint), else Latest();
+  // InvalidArgument "<run_dir>: no valid checkpoint in <dir>" if there is none.
+  Loaded ChosenOrLatest(const std::filesystem::path& chosen) const;
+
  private:
+  std::filesystem::path run_dir_;
   std::filesystem::path dir_;
 };
 

@@ -19,6 +19,7 @@
 #include "agents/ppo/ppo.h"
 #include "agents/ppo/rollout_buffer.h"
 #include "agents/train/checkpoint.h"
+#include "agents/train/run_files.h"
 #include "core/errors.h"
 #include "core/rng.h"
 #include "envs/env.h"
@@ -31,112 +32,19 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kConfigFile = "config.yaml";
-constexpr const char* kProgressFile = "progress.csv";
-constexpr const char* kEpisodesFile = "episodes.csv";
-constexpr const char* kEvalFile = "eval.csv";
+using namespace run_files;  // NOLINT: the loops' shared plumbing (run_files.h)
+
 constexpr const char* kTimingFile = "timing.csv";
-constexpr int kRecentEpisodes = 10;
 constexpr double kNormEpsilon = 1e-8;  // gymnasium's NormalizeObservation / NormalizeReward
 
-// The off-policy loop's stream derivation (trainer.cc), SplitMix64's finaliser.
-std::uint64_t StreamSeed(std::uint64_t seed, std::uint64_t stream) {
-  std::uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (stream + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
 constexpr std::uint64_t kResetStreamBase = 100;  // copy i's reset stream: StreamSeed(seed, 100 + i)
 
-std::string Hex(double x) {
-  return fmt::format("{:a}", x);
-}
-double FromHex(const std::string& text, const std::string& key) {
-  char* end = nullptr;
-  const double x = std::strtod(text.c_str(), &end);
-  if (end == text.c_str() || *end != '\0')
-    throw InvalidArgument(fmt::format("checkpoint {}: not a number (got {})", key, text));
-  return x;
-}
-std::int64_t FromInt(const std::string& text, const std::string& key) {
-  char* end = nullptr;
-  const long long x = std::strtoll(text.c_str(), &end, 10);
-  if (end == text.c_str() || *end != '\0')
-    throw InvalidArgument(fmt::format("checkpoint {}: not an integer (got {})", key, text));
-  return x;
-}
-std::uint64_t FromUint(const std::string& text, const std::string& key) {
-  char* end = nullptr;
-  const unsigned long long x = std::strtoull(text.c_str(), &end, 10);
-  if (end == text.c_str() || *end != '\0')
-    throw InvalidArgument(fmt::format("checkpoint {}: not an integer (got {})", key, text));
-  return x;
-}
-
-// A CSV number: empty for NaN, else the shortest text that reads back exactly.
-std::string Num(double x) {
-  return std::isnan(x) ? std::string() : fmt::format("{}", x);
-}
-std::string Join(const std::vector<std::string>& fields) {
-  std::string out;
-  for (std::size_t i = 0; i < fields.size(); ++i) out += (i ? "," : "") + fields[i];
-  return out;
-}
 bool Finite(double x) {
   return std::isfinite(x);
 }
 bool Finite(const nn::Mlp& net) {
   return net.params().allFinite();
 }
-std::string FormatDuration(double seconds) {
-  if (!std::isfinite(seconds) || seconds < 0) return "-";
-  const long s = std::lround(seconds);
-  if (s >= 3600) return fmt::format("{}h{:02}m", s / 3600, (s % 3600) / 60);
-  if (s >= 60) return fmt::format("{}m{:02}s", s / 60, s % 60);
-  return fmt::format("{}s", s);
-}
-
-// An appending CSV file whose length is known at every moment (as trainer.cc's).
-class CsvFile {
- public:
-  CsvFile(const fs::path& path, const std::string& header, std::optional<std::uintmax_t> resume_at)
-      : path_(path) {
-    if (resume_at) {
-      std::error_code ec;
-      const std::uintmax_t size = fs::file_size(path, ec);
-      if (ec || size < *resume_at)
-        throw InvalidArgument(fmt::format(
-            "--resume: {} is shorter than the checkpoint recorded ({} bytes): the run directory "
-            "was changed by hand",
-            path.string(), *resume_at));
-      fs::resize_file(path, *resume_at);
-      bytes_ = *resume_at;
-      file_ = std::fopen(path.c_str(), "ab");
-    } else {
-      file_ = std::fopen(path.c_str(), "wb");
-    }
-    if (!file_) throw InvalidArgument(fmt::format("--out: cannot write {}", path.string()));
-    if (!resume_at) Write(header);
-  }
-  ~CsvFile() {
-    if (file_) std::fclose(file_);
-  }
-  CsvFile(const CsvFile&) = delete;
-  CsvFile& operator=(const CsvFile&) = delete;
-
-  void Write(const std::string& row) {
-    const std::string line = row + "\n";
-    if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() || std::fflush(file_) != 0)
-      throw std::runtime_error(fmt::format("cannot write {}", path_.string()));
-    bytes_ += line.size();
-  }
-  std::uintmax_t bytes() const { return bytes_; }
-
- private:
-  fs::path path_;
-  std::FILE* file_ = nullptr;
-  std::uintmax_t bytes_ = 0;
-};
 
 // key value lines (values without blanks).
 using KeyValues = std::map<std::string, std::string>;
@@ -226,13 +134,6 @@ struct CopyState {
   std::int64_t episode_length = 0;
   double discounted_return = 0.0;  // NormalizeReward's R_i
 };
-
-double RecentReturn(const std::deque<double>& r) {
-  if (r.empty()) return std::numeric_limits<double>::quiet_NaN();
-  double s = 0.0;
-  for (double x : r) s += x;
-  return s / static_cast<double>(r.size());
-}
 
 // What the normaliser settings resolve to for this env.
 struct Normalisation {
@@ -753,19 +654,9 @@ LoadedRunEvaluation EvaluateOnPolicyRun(const TrainConfig& config,
                                         std::optional<std::uint64_t> first_seed,
                                         const fs::path& checkpoint) {
   LoadedRunEvaluation out;
-  Checkpoint c;
-  if (!checkpoint.empty()) {
-    c = ReadCheckpoint(checkpoint);
-    out.checkpoint = checkpoint;
-  } else {
-    std::vector<std::string> skipped;
-    auto latest = CheckpointDirectory(run_dir).Latest(&skipped);
-    if (!latest)
-      throw InvalidArgument(fmt::format("{}: no valid checkpoint in {}", run_dir.string(),
-                                        CheckpointDirectory(run_dir).dir().string()));
-    c = std::move(latest->checkpoint);
-    out.checkpoint = latest->entry.path;
-  }
+  CheckpointDirectory::Loaded loaded = CheckpointDirectory(run_dir).ChosenOrLatest(checkpoint);
+  const Checkpoint& c = loaded.checkpoint;
+  out.checkpoint = loaded.entry.path;
   out.step = LoopState::Decode(c.Get("loop")).step;
 
   std::unique_ptr<envs::Env> env = envs::Make(config.env_id);

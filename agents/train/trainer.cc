@@ -20,6 +20,7 @@
 #include "agents/train/checkpoint.h"
 #include "agents/train/off_policy_agent.h"
 #include "agents/train/on_policy_trainer.h"
+#include "agents/train/run_files.h"
 #include "core/errors.h"
 #include "core/rng.h"
 #include "envs/env.h"
@@ -30,51 +31,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kConfigFile = "config.yaml";
-constexpr const char* kProgressFile = "progress.csv";
-constexpr const char* kEpisodesFile = "episodes.csv";
-constexpr const char* kEvalFile = "eval.csv";
-constexpr int kRecentEpisodes = 10;
-constexpr const char* kWriteProbe = ".mnemo-write-probe";
-
-// No entry but, possibly, the write probe of CheckOutputDirectory and the temporary file of an
-// interrupted atomic config.yaml write (WriteFileAtomically's "config.yaml.tmp-<pid>"): a run
-// killed before its config.yaml existed never started.
-bool EmptyApartFromProbe(const fs::path& dir) {
-  const std::string tmp_prefix = std::string(kConfigFile) + ".tmp-";
-  for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
-    const std::string name = e.path().filename().string();
-    if (name != kWriteProbe && name.rfind(tmp_prefix, 0) != 0) return false;
-  }
-  return true;
-}  // "recent return": the mean of the last 10 episodes
-
-// SplitMix64's finaliser: decorrelates the streams of nearby seeds (seed s, stream k+1 and seed
-// s+1, stream k would otherwise start identical engines).
-std::uint64_t StreamSeed(std::uint64_t seed, std::uint64_t stream) {
-  std::uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (stream + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
-
-// Doubles in the loop state are written as hex floats: exact, so a resumed run's sums continue
-// bit for bit.
-std::string Hex(double x) {
-  return fmt::format("{:a}", x);
-}
-double FromHex(const std::string& text, const std::string& key) {
-  char* end = nullptr;
-  const double x = std::strtod(text.c_str(), &end);
-  if (end == text.c_str() || *end != '\0')
-    throw InvalidArgument(fmt::format("checkpoint loop.{}: not a number (got {})", key, text));
-  return x;
-}
-
-// A CSV number: empty for NaN (no value), else the shortest text that reads back exactly.
-std::string Num(double x) {
-  return std::isnan(x) ? std::string() : fmt::format("{}", x);
-}
+using namespace run_files;  // NOLINT: the loops' shared plumbing (run_files.h)
 
 // Means over the updates (and actor updates) of one progress.csv interval.
 struct IntervalSums {
@@ -180,7 +137,7 @@ struct LoopState {
         throw InvalidArgument(fmt::format("checkpoint loop.{}: not an integer (got {})", k, v));
       return x;
     };
-    auto real = [&](const std::string& k) { return FromHex(get(k), k); };
+    auto real = [&](const std::string& k) { return FromHex(get(k), "loop." + k); };
     LoopState s;
     s.step = integer("step");
     s.episodes = integer("episodes");
@@ -188,7 +145,7 @@ struct LoopState {
     if (const std::string& r = get("recent_returns"); r != "-") {
       std::istringstream list(r);
       for (std::string item; std::getline(list, item, ',');)
-        s.recent_returns.push_back(FromHex(item, "recent_returns"));
+        s.recent_returns.push_back(FromHex(item, "loop.recent_returns"));
     }
     for (const auto& [k, m] : IntervalSums::kCounts) s.sums.*m = integer(std::string("sum.") + k);
     for (const auto& [k, m] : IntervalSums::kSums) s.sums.*m = real(std::string("sum.") + k);
@@ -201,54 +158,6 @@ struct LoopState {
   }
 };
 
-// An appending CSV file whose length is known at every moment (for the checkpoint).
-class CsvFile {
- public:
-  CsvFile(const fs::path& path, const std::string& header, std::optional<std::uintmax_t> resume_at)
-      : path_(path) {
-    if (resume_at) {
-      std::error_code ec;
-      const std::uintmax_t size = fs::file_size(path, ec);
-      if (ec || size < *resume_at)
-        throw InvalidArgument(fmt::format(
-            "--resume: {} is shorter than the checkpoint recorded ({} bytes): the run directory "
-            "was changed by hand",
-            path.string(), *resume_at));
-      fs::resize_file(path, *resume_at);  // drop the rows written after the checkpoint
-      bytes_ = *resume_at;
-      file_ = std::fopen(path.c_str(), "ab");
-    } else {
-      file_ = std::fopen(path.c_str(), "wb");
-    }
-    if (!file_) throw InvalidArgument(fmt::format("--out: cannot write {}", path.string()));
-    if (!resume_at) Write(header);
-  }
-  ~CsvFile() {
-    if (file_) std::fclose(file_);
-  }
-  CsvFile(const CsvFile&) = delete;
-  CsvFile& operator=(const CsvFile&) = delete;
-
-  void Write(const std::string& row) {
-    const std::string line = row + "\n";
-    if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() || std::fflush(file_) != 0)
-      throw std::runtime_error(fmt::format("cannot write {}", path_.string()));
-    bytes_ += line.size();
-  }
-  std::uintmax_t bytes() const { return bytes_; }
-
- private:
-  fs::path path_;
-  std::FILE* file_ = nullptr;
-  std::uintmax_t bytes_ = 0;
-};
-
-std::string Join(const std::vector<std::string>& fields) {
-  std::string out;
-  for (std::size_t i = 0; i < fields.size(); ++i) out += (i ? "," : "") + fields[i];
-  return out;
-}
-
 std::string ProgressHeader(bool mnemo) {
   std::string h =
       "step,episodes,episode_return,episode_length,recent_return,updates,qf1_loss,qf2_loss,"
@@ -257,13 +166,6 @@ std::string ProgressHeader(bool mnemo) {
     h += ",mnemo_beta,mnemo_lambda,mnemo_retrieval_distance,mnemo_memory_size,"
          "mnemo_fused_variance,mnemo_instantaneous_variance";
   return h;
-}
-
-double RecentReturn(const std::deque<double>& recent) {
-  if (recent.empty()) return std::numeric_limits<double>::quiet_NaN();
-  double s = 0.0;
-  for (double r : recent) s += r;
-  return s / static_cast<double>(recent.size());
 }
 
 bool Finite(double x) {
@@ -292,14 +194,6 @@ EvaluationResult Evaluate(OffPolicyAgent& agent,
     result.lengths.push_back(length);
   }
   return result;
-}
-
-std::string FormatDuration(double seconds) {
-  if (!std::isfinite(seconds) || seconds < 0) return "?";
-  const auto s = static_cast<long long>(seconds + 0.5);
-  if (s >= 3600) return fmt::format("{}h{:02}m", s / 3600, (s / 60) % 60);
-  if (s >= 60) return fmt::format("{}m{:02}s", s / 60, s % 60);
-  return fmt::format("{}s", s);
 }
 
 // The four Rng streams of a run.
@@ -645,19 +539,9 @@ LoadedRunEvaluation EvaluateRun(const fs::path& run_dir,
     return EvaluateOnPolicyRun(config, run_dir, episodes, first_seed, checkpoint);
 
   LoadedRunEvaluation out;
-  Checkpoint c;
-  if (!checkpoint.empty()) {
-    c = ReadCheckpoint(checkpoint);
-    out.checkpoint = checkpoint;
-  } else {
-    std::vector<std::string> skipped;
-    auto latest = CheckpointDirectory(run_dir).Latest(&skipped);
-    if (!latest)
-      throw InvalidArgument(fmt::format("{}: no valid checkpoint in {}", run_dir.string(),
-                                        CheckpointDirectory(run_dir).dir().string()));
-    c = std::move(latest->checkpoint);
-    out.checkpoint = latest->entry.path;
-  }
+  CheckpointDirectory::Loaded loaded = CheckpointDirectory(run_dir).ChosenOrLatest(checkpoint);
+  const Checkpoint& c = loaded.checkpoint;
+  out.checkpoint = loaded.entry.path;
   out.step = LoopState::Decode(c.Get("loop")).step;
 
   std::unique_ptr<envs::Env> env = envs::Make(config.env_id);
