@@ -470,17 +470,17 @@ TEST(MnemoRetrieval, BuffersAreReusedAfterTheFirstCall) {
   memory.Insert(Gaussian(11, 100, 0.0, 1.0, rng), Gaussian(3, 100, 0.0, 1.0, rng));
   RetrieveBatch(memory, q, o, ws, out);
   const std::vector<const void*> before = {
-      ws.scores.data(),     ws.lo.data(),      ws.hi.data(),
-      ws.candidates.data(), ws.chunk_max.data(),    ws.weights.data(),
-      out.grad_hist.data(), ws.gemm.block_a(), ws.gemm.block_b()};
+      ws.scores.data(),     ws.lo.data(),        ws.hi.data(),
+      ws.candidates.data(), ws.chunk_max.data(), ws.weights.data(),
+      out.grad_hist.data(), ws.gemm.block_a(),   ws.gemm.block_b()};
   for (int step = 0; step < 5; ++step) {
     memory.Insert(Gaussian(11, 100, 0.0, 1.0, rng), Gaussian(3, 100, 0.0, 1.0, rng));
     RetrieveBatch(memory, q, o, ws, out);
   }
   const std::vector<const void*> after = {
-      ws.scores.data(),     ws.lo.data(),      ws.hi.data(),
-      ws.candidates.data(), ws.chunk_max.data(),    ws.weights.data(),
-      out.grad_hist.data(), ws.gemm.block_a(), ws.gemm.block_b()};
+      ws.scores.data(),     ws.lo.data(),        ws.hi.data(),
+      ws.candidates.data(), ws.chunk_max.data(), ws.weights.data(),
+      out.grad_hist.data(), ws.gemm.block_a(),   ws.gemm.block_b()};
   EXPECT_EQ(before, after);
 }
 
