@@ -21,17 +21,29 @@ Reacher& AsReacher(Env& env) {
 
 // xpos_fingertip − xpos_target recomputed from the current qpos (fresh kinematics), on a copy of
 // the env's mjData so that the env's own (stale) fields stay untouched.
-Eigen::Vector3d FreshFingertipToTarget(const MujocoEnv& env) {
+// fingertip − target recomputed from the env's current qpos alone: forward kinematics on scratch
+// data of the same model (Reacher has no mocap bodies, so qpos is all mj_kinematics reads). The
+// caller keeps the scratch data: making and copying a whole mjData per call made the 4000-reset
+// test below take over a minute under ASan.
+struct ScratchData {
+  explicit ScratchData(const MujocoEnv& env) : model(env.model()), data(mj_makeData(model)) {}
+  ~ScratchData() { mj_deleteData(data); }
+  ScratchData(const ScratchData&) = delete;
+  ScratchData& operator=(const ScratchData&) = delete;
+  const mjModel* model;
+  mjData* data;
+};
+
+Eigen::Vector3d FreshFingertipToTarget(const MujocoEnv& env, ScratchData& scratch) {
   const mjModel* m = env.model();
-  mjData* d = mj_makeData(m);
-  mj_copyData(d, m, env.data());
+  MNEMO_CHECK(scratch.model == m) << "scratch data of another model";
+  mjData* d = scratch.data;
+  mju_copy(d->qpos, env.data()->qpos, m->nq);
   mj_kinematics(m, d);
   const int tip = mj_name2id(m, mjOBJ_BODY, "fingertip"),
             target = mj_name2id(m, mjOBJ_BODY, "target");
-  const Eigen::Vector3d diff = Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * tip) -
-                               Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * target);
-  mj_deleteData(d);
-  return diff;
+  return Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * tip) -
+         Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * target);
 }
 
 TEST(Reacher, CompiledModelMatchesTheSpec) {
@@ -231,7 +243,8 @@ TEST(Reacher, ObservationAndRewardReadTheStaleXposOfTheLastInternalEvaluation) {
     Reacher& r = AsReacher(*env);
     env->Reset(4);
     const StepResult s = env->Step(Eigen::Vector2d(1.0, -1.0));
-    const Eigen::Vector3d stale = r.FingertipToTarget(), fresh = FreshFingertipToTarget(r);
+    ScratchData scratch(r);
+    const Eigen::Vector3d stale = r.FingertipToTarget(), fresh = FreshFingertipToTarget(r, scratch);
     EXPECT_EQ(s.observation.segment(8, 2), stale.head(2)) << id;
     EXPECT_GT((stale - fresh).norm(), 1e-6) << id << ": xpos was refreshed after the step";
   }
@@ -258,6 +271,7 @@ TEST(Reacher, ControlCostSeesTheRawActionWhileMujocoClampsTheTorque) {
 TEST(Reacher, ResetDrawsArmNoiseAGoalInsideTheDiscAndAStillTarget) {
   auto env = MakeUnlimited("Reacher-v4");
   Reacher& r = AsReacher(*env);
+  ScratchData scratch(r);
   const int n = 4000;
   const double s = 0.1, var_arm = s * s / 3, sv = 0.005, var_vel = sv * sv / 3;
   const double radius = 0.2, var_goal = radius * radius / 4;  // uniform disc: E[x²] = R²/4
@@ -282,7 +296,7 @@ TEST(Reacher, ResetDrawsArmNoiseAGoalInsideTheDiscAndAStillTarget) {
     max_norm = std::max(max_norm, g.norm());
     inner += g.norm() < radius / 2;
     // The first observation's difference is consistent with the goal just drawn.
-    ASSERT_NEAR((r.FingertipToTarget() - FreshFingertipToTarget(r)).norm(), 0.0, 1e-15);
+    ASSERT_NEAR((r.FingertipToTarget() - FreshFingertipToTarget(r, scratch)).norm(), 0.0, 1e-15);
   }
   EXPECT_LE(max_arm, s);
   EXPECT_GT(max_arm, 0.99 * s);
