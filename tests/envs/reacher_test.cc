@@ -19,11 +19,9 @@ Reacher& AsReacher(Env& env) {
   return dynamic_cast<Reacher&>(env.Unwrapped());
 }
 
-// xpos_fingertip − xpos_target recomputed from the current qpos (fresh kinematics), on a copy of
-// the env's mjData so that the env's own (stale) fields stay untouched.
-// fingertip − target recomputed from the env's current qpos alone: forward kinematics on scratch
-// data of the same model (Reacher has no mocap bodies, so qpos is all mj_kinematics reads). The
-// caller keeps the scratch data: making and copying a whole mjData per call made the 4000-reset
+// xpos_fingertip − xpos_target recomputed from the env's current qpos alone: forward kinematics on
+// scratch data of the same model (Reacher has no mocap bodies, so qpos is all mj_kinematics reads).
+// The caller keeps the scratch data: making and copying a whole mjData per call made the 4000-reset
 // test below take over a minute under ASan.
 struct ScratchData {
   explicit ScratchData(const MujocoEnv& env) : model(env.model()), data(mj_makeData(model)) {}
