@@ -74,8 +74,8 @@ endif()
 add_subdirectory(link)
 # The CLI tests run the real `mnemo` binary: build it first.
 mnemo_layer_tests(cli LINKS mnemo_oracle DEPENDS mnemo)
-# Not a unity build (yet): other work on tests/agents is in flight.
-mnemo_layer_tests(agents LINKS mnemo::agents Ceres::ceres NO_UNITY)
+# A unity build too: a helper of one test file must not share a name with another's.
+mnemo_layer_tests(agents LINKS mnemo::agents Ceres::ceres)
 # agents/nn/gemm.h picks a GEMM kernel at run time: run the agents tests once more per path, forced by
 # MNEMO_GEMM (the default entries above run the widest path the CPU has). A path the CPU lacks makes
 # Gemm throw "MNEMO_GEMM: this CPU ... cannot run ..."; ctest reports those entries as skipped.

@@ -41,7 +41,7 @@ using mnemo::testing::InvalidArgumentOf;
 using mnemo::testing::QDouble;
 using mnemo::testing::RandomBatch;
 
-constexpr int kObs = 4, kAct = 2;
+constexpr int kMnemoGObs = 4, kAct = 2;
 
 MatrixXf Gaussian(Index rows, Index cols, double scale, Rng& rng) {
   MatrixXf x(rows, cols);
@@ -53,8 +53,8 @@ MatrixXf Gaussian(Index rows, Index cols, double scale, Rng& rng) {
 // calling Apply directly, as DeterministicPolicyGradient does.
 struct CriticRig {
   explicit CriticRig(Index batch, std::uint64_t seed = 5)
-      : critic(QCriticOptions(kObs, kAct, {16, 16}, nn::Activation::kRelu)),
-        input(kObs + kAct, batch),
+      : critic(QCriticOptions(kMnemoGObs, kAct, {16, 16}, nn::Activation::kRelu)),
+        input(kMnemoGObs + kAct, batch),
         ones(MatrixXf::Ones(1, batch)) {
     Rng init(seed);
     nn::InitPyTorchDefault(critic, init);
@@ -67,14 +67,14 @@ struct CriticRig {
     return g;
   }
   CriticProbe Probe(const MatrixXf& states) {
-    input.topRows(kObs) = states;
-    return CriticProbe(critic, input, ones, kObs);
+    input.topRows(kMnemoGObs) = states;
+    return CriticProbe(critic, input, ones, kMnemoGObs);
   }
   // ∂Q/∂a at one (s, a), on a copy of the network (one column, float, the network's own backward).
   VectorXd GradientAt(const VectorXd& s, const VectorXd& a) const {
     nn::Mlp copy = critic;
-    MatrixXf x(kObs + kAct, 1);
-    x.topRows(kObs) = s.cast<float>();
+    MatrixXf x(kMnemoGObs + kAct, 1);
+    x.topRows(kMnemoGObs) = s.cast<float>();
     x.bottomRows(kAct) = a.cast<float>();
     copy.Forward(x);
     copy.Backward(MatrixXf::Ones(1, 1), nn::ParamGrad::kSkip, /*want_input_grad=*/true);
@@ -90,7 +90,7 @@ struct Minibatch {
 };
 Minibatch NextMinibatch(CriticRig& rig, Index b, Rng& rng) {
   Minibatch m;
-  m.states = Gaussian(kObs, b, 1.0, rng);
+  m.states = Gaussian(kMnemoGObs, b, 1.0, rng);
   m.actions = Gaussian(kAct, b, 0.4, rng).array().tanh().matrix();
   m.grads = rig.Gradients(m.states, m.actions);
   return m;
@@ -139,11 +139,11 @@ TEST_P(MnemoGDifferential, ApplyMatchesTheReferenceColumnByColumn) {
   o.store_states = form.store;
   o.retrieval.similarity.kernel = form.kernel;
   CriticRig rig(kB);
-  MnemoG mnemo(kObs, kAct, kB, o);
+  MnemoG mnemo(kMnemoGObs, kAct, kB, o);
   mnemo.SetProgress(0.3);
   Rng rng(11);
   auto observe = [&] {
-    const VectorXd env_state = Gaussian(kObs, 1, 1.0, rng).col(0).cast<double>();
+    const VectorXd env_state = Gaussian(kMnemoGObs, 1, 1.0, rng).col(0).cast<double>();
     const VectorXd env_grad = Gaussian(kAct, 1, 1.0, rng).col(0).cast<double>();
     if (form.store == MnemoStates::kEnvironment)
       mnemo.ObserveEnvironmentState(env_state, env_grad);
@@ -158,7 +158,8 @@ TEST_P(MnemoGDifferential, ApplyMatchesTheReferenceColumnByColumn) {
     Minibatch m = NextMinibatch(rig, kB, rng);
     // The state before this Apply, for the reference: H in logical order, ∇^all_{t−1}.
     const batched::GradientMemory& h = mnemo.memory();
-    MatrixXd keys(static_cast<Index>(h.size()), kObs), values(static_cast<Index>(h.size()), kAct);
+    MatrixXd keys(static_cast<Index>(h.size()), kMnemoGObs),
+        values(static_cast<Index>(h.size()), kAct);
     for (std::size_t i = 0; i < h.size(); ++i) {
       keys.row(static_cast<Index>(i)) = h.keys().row(static_cast<Index>(h.Slot(i))).cast<double>();
       values.row(static_cast<Index>(i)) =
@@ -277,7 +278,7 @@ TEST(MnemoG, ChainRuleSendsTheFusedDirectionItself) {
   CriticRig rig(10);
   MnemoGOptions o = SmallOptions();
   o.actor_update = ActorUpdateForm::kChainRule;
-  MnemoG mnemo(kObs, kAct, 10, o);
+  MnemoG mnemo(kMnemoGObs, kAct, 10, o);
   const Applied a = RunForm(mnemo, rig, 4);
   EXPECT_EQ(a.grads_out, mnemo.last_fused());  // h = ∇^all (App. E eq. 46)
   EXPECT_FALSE(mnemo.last_stats().memory_was_empty);
@@ -294,7 +295,7 @@ TEST(MnemoG, TargetRegressionStepHasLengthLambdaAlongTheFusedDirection) {
   CriticRig rig(10);
   MnemoGOptions o = SmallOptions();
   o.actor_update = ActorUpdateForm::kTargetRegression;
-  MnemoG mnemo(kObs, kAct, 10, o);
+  MnemoG mnemo(kMnemoGObs, kAct, 10, o);
   mnemo.SetProgress(0.6);
   const Applied a = RunForm(mnemo, rig, 4);
   const double lambda = 0.05 + 0.6 * (0.5 - 0.05);  // eq. 11's schedule by hand
@@ -314,7 +315,7 @@ TEST(MnemoG, PerturbedCriticIsTheCriticGradientAtThePerturbedAction) {
   CriticRig rig(10);
   MnemoGOptions o = SmallOptions();
   o.actor_update = ActorUpdateForm::kPerturbedCritic;
-  MnemoG mnemo(kObs, kAct, 10, o);
+  MnemoG mnemo(kMnemoGObs, kAct, 10, o);
   mnemo.SetProgress(1.0);  // λ = λ_max = 0.5
   const Applied a = RunForm(mnemo, rig, 4);
   int moved = 0;
@@ -341,7 +342,7 @@ TEST(MnemoG, PerturbedCriticWithZeroStepReturnsTheInstantaneousGradientBitForBit
   MnemoGOptions o = SmallOptions();
   o.actor_update = ActorUpdateForm::kPerturbedCritic;
   o.perturbation.lambda_min = o.perturbation.lambda_max = 0.0;  // a_pert = π(s)
-  MnemoG mnemo(kObs, kAct, 10, o);
+  MnemoG mnemo(kMnemoGObs, kAct, 10, o);
   const Applied a = RunForm(mnemo, rig, 4);
   EXPECT_TRUE(BitsEqual(Eigen::Map<const VectorXf>(a.grads_out.data(), a.grads_out.size()),
                         Eigen::Map<const VectorXf>(a.grads_in.data(), a.grads_in.size())));
@@ -349,7 +350,7 @@ TEST(MnemoG, PerturbedCriticWithZeroStepReturnsTheInstantaneousGradientBitForBit
 
 TEST(MnemoG, AcrossBatchVariancesAreLemmaB1sOnTheMinibatch) {
   CriticRig rig(10);
-  MnemoG mnemo(kObs, kAct, 10, SmallOptions());
+  MnemoG mnemo(kMnemoGObs, kAct, 10, SmallOptions());
   const Applied a = RunForm(mnemo, rig, 5);
   auto variance = [](const MatrixXf& x) {  // (1/B) Σ_b ‖x_b − x̄‖², by hand in double
     const MatrixXd xd = x.cast<double>();
@@ -368,7 +369,7 @@ TEST(MnemoG, AcrossBatchVariancesAreLemmaB1sOnTheMinibatch) {
 
 TEST(MnemoG, FirstUpdateSeesAnEmptyMemoryAndAHalfGate) {
   CriticRig rig(6);
-  MnemoG mnemo(kObs, kAct, 6, SmallOptions());  // convex, gate of eq. 10
+  MnemoG mnemo(kMnemoGObs, kAct, 6, SmallOptions());  // convex, gate of eq. 10
   const Applied a = RunForm(mnemo, rig, 1);
   EXPECT_TRUE(mnemo.last_stats().memory_was_empty);
   EXPECT_NEAR(mnemo.last_stats().mean_beta, 0.5, 1e-7);  // σ(0) (adaptive_gate.h)
@@ -385,7 +386,7 @@ TEST(MnemoG, LiteralClockIsTheActorUpdateIndex) {
   o.perturbation.lambda_min = 0.0;
   o.perturbation.lambda_max = 1.0;
   o.perturbation.t_max = 10.0;
-  MnemoG mnemo(kObs, kAct, 6, o);
+  MnemoG mnemo(kMnemoGObs, kAct, 6, o);
   Rng rng(3);
   for (std::int64_t n : {0, 4, 10}) {
     Minibatch m = NextMinibatch(rig, 6, rng);
@@ -462,7 +463,8 @@ TEST(MnemoGOptions, BadOptionsAreRefusedNamingTheFieldAndTheValue) {
     const std::string message = InvalidArgumentOf([&] { o.Validate(); });
     EXPECT_EQ(message.rfind(c.expected, 0), 0u) << message;
     EXPECT_NE(message.find(std::string("(got ") + values[i]), std::string::npos) << message;
-    EXPECT_EQ(InvalidArgumentOf([&] { static_cast<void>(MnemoG(kObs, kAct, 8, o)); }), message);
+    EXPECT_EQ(InvalidArgumentOf([&] { static_cast<void>(MnemoG(kMnemoGObs, kAct, 8, o)); }),
+              message);
     ++i;
   }
   MnemoGOptions o = MnemoGOptions::Default();
@@ -476,11 +478,11 @@ TEST(MnemoG, BadSizesAndCallsAreRefusedNamingTheField) {
       InvalidArgumentOf([] { static_cast<void>(MnemoG(0, kAct, 8, MnemoGOptions::Default())); }),
       "mnemo.obs_dim: must be >= 1 (got 0)");
   EXPECT_EQ(InvalidArgumentOf(
-                [] { static_cast<void>(MnemoG(kObs, kAct, -2, MnemoGOptions::Default())); }),
+                [] { static_cast<void>(MnemoG(kMnemoGObs, kAct, -2, MnemoGOptions::Default())); }),
             "mnemo.batch_size: must be >= 1 (got -2)");
   MnemoGOptions o = MnemoGOptions::Default();
   o.perturbation.t_max = 100.0;
-  MnemoG mnemo(kObs, kAct, 6, o);
+  MnemoG mnemo(kMnemoGObs, kAct, 6, o);
   EXPECT_NE(InvalidArgumentOf([&] { mnemo.SetProgress(101.0); }).find("mnemo.progress:"),
             std::string::npos);
   EXPECT_NE(InvalidArgumentOf([&] { mnemo.SetProgress(-1.0); }).find("(got -1)"),
@@ -490,7 +492,7 @@ TEST(MnemoG, BadSizesAndCallsAreRefusedNamingTheField) {
             }).find("mnemo.environment_state"),
             std::string::npos);
   EXPECT_NE(InvalidArgumentOf([&] {
-              mnemo.ObserveEnvironmentState(VectorXd::Zero(kObs),
+              mnemo.ObserveEnvironmentState(VectorXd::Zero(kMnemoGObs),
                                             VectorXd::Constant(kAct, std::nan("")));
             }).find("mnemo.environment_gradient"),
             std::string::npos);
@@ -498,7 +500,7 @@ TEST(MnemoG, BadSizesAndCallsAreRefusedNamingTheField) {
   Rng rng(1);
   Minibatch m = NextMinibatch(rig, 6, rng);
   CriticProbe probe = rig.Probe(m.states);
-  MatrixXf wrong = MatrixXf::Zero(kObs + 1, 6);
+  MatrixXf wrong = MatrixXf::Zero(kMnemoGObs + 1, 6);
   EXPECT_NE(InvalidArgumentOf([&] {
               mnemo.Apply(wrong, m.actions, m.grads, probe, 0);
             }).find("mnemo.obs_dim: states have 5 rows"),
@@ -506,15 +508,15 @@ TEST(MnemoG, BadSizesAndCallsAreRefusedNamingTheField) {
   // kEnvironment without the environment's state / pair.
   MnemoGOptions env = MnemoGOptions::Default();
   env.query_states = MnemoStates::kEnvironment;
-  MnemoG query_env(kObs, kAct, 6, env);
+  MnemoG query_env(kMnemoGObs, kAct, 6, env);
   EXPECT_EQ(InvalidArgumentOf([&] {
               query_env.Apply(m.states, m.actions, m.grads, probe, 0);
             }).rfind("mnemo.query_states:", 0),
             0u);
   env = MnemoGOptions::Default();
   env.store_states = MnemoStates::kEnvironment;
-  MnemoG store_env(kObs, kAct, 6, env);
-  store_env.ObserveEnvironmentState(VectorXd::Zero(kObs), VectorXd::Ones(kAct));
+  MnemoG store_env(kMnemoGObs, kAct, 6, env);
+  store_env.ObserveEnvironmentState(VectorXd::Zero(kMnemoGObs), VectorXd::Ones(kAct));
   store_env.Apply(m.states, m.actions, m.grads, probe, 0);  // stores the pair, once
   EXPECT_EQ(store_env.memory().size(), 1u);
   EXPECT_EQ(InvalidArgumentOf([&] {
@@ -548,7 +550,7 @@ TEST(MnemoG, SaveLoadContinuesBitExactly) {
       o.query_states = MnemoStates::kEnvironment;  // so the pending state is part of the resume
       o.perturbation.t_max = 100.0;
       CriticRig rig(8);
-      MnemoG original(kObs, kAct, 8, o);
+      MnemoG original(kMnemoGObs, kAct, 8, o);
       Rng rng(4);
       auto step = [&](MnemoG& m, int n, Rng& r) {
         Minibatch mb = NextMinibatch(rig, 8, r);
@@ -561,7 +563,7 @@ TEST(MnemoG, SaveLoadContinuesBitExactly) {
       for (int n = 0; n < 12; ++n) step(original, n, rng);
       std::stringstream checkpoint;
       original.Save(checkpoint);
-      MnemoG resumed(kObs, kAct, 8, o);
+      MnemoG resumed(kMnemoGObs, kAct, 8, o);
       resumed.Load(checkpoint);
       EXPECT_EQ(Bytes(resumed), Bytes(original));
       EXPECT_EQ(resumed.last_stats().fused_variance, original.last_stats().fused_variance);
@@ -582,11 +584,11 @@ TEST(MnemoG, SaveLoadContinuesBitExactly) {
 TEST(MnemoG, LoadRefusesAnotherShapeAndChangesNothing) {
   MnemoGOptions o = SmallOptions();
   CriticRig rig(8);
-  MnemoG saved(kObs, kAct, 8, o);
+  MnemoG saved(kMnemoGObs, kAct, 8, o);
   RunForm(saved, rig, 3);
   const std::string bytes = Bytes(saved);
   o.memory.capacity = 41;
-  MnemoG other(kObs, kAct, 8, o);
+  MnemoG other(kMnemoGObs, kAct, 8, o);
   RunForm(other, rig, 2, 77);
   const std::string before = Bytes(other);
   std::stringstream in(bytes);
@@ -594,7 +596,7 @@ TEST(MnemoG, LoadRefusesAnotherShapeAndChangesNothing) {
             std::string::npos);
   EXPECT_EQ(Bytes(other), before);
   std::stringstream truncated(bytes.substr(0, bytes.size() / 2));
-  MnemoG same(kObs, kAct, 8, SmallOptions());
+  MnemoG same(kMnemoGObs, kAct, 8, SmallOptions());
   const std::string fresh = Bytes(same);
   EXPECT_NE(InvalidArgumentOf([&] { same.Load(truncated); }), "(no InvalidArgument)");
   EXPECT_EQ(Bytes(same), fresh);
@@ -605,16 +607,16 @@ TEST(MnemoG, LoadRefusesAnotherShapeAndChangesNothing) {
 
 TEST(MnemoG, MemoryRestoreStateReproducesInsertsAndRefusesAnInconsistentState) {
   EvolutionTraceOptions fifo{.capacity = 5, .eviction = Eviction::kFifo, .seed = 0};
-  batched::GradientMemory filled(kObs, kAct, fifo);
+  batched::GradientMemory filled(kMnemoGObs, kAct, fifo);
   Rng rng(8);
-  const MatrixXf s = Gaussian(kObs, 7, 1.0, rng), g = Gaussian(kAct, 7, 1.0, rng);
+  const MatrixXf s = Gaussian(kMnemoGObs, 7, 1.0, rng), g = Gaussian(kAct, 7, 1.0, rng);
   filled.Insert(s, g);  // wraps: head = 2
-  MatrixXf slots_s(kObs, 5), slots_g(kAct, 5);
+  MatrixXf slots_s(kMnemoGObs, 5), slots_g(kAct, 5);
   for (Index slot = 0; slot < 5; ++slot) {
     slots_s.col(slot) = filled.keys().row(slot).transpose();
     slots_g.col(slot) = filled.values().row(slot).transpose();
   }
-  batched::GradientMemory restored(kObs, kAct, fifo);
+  batched::GradientMemory restored(kMnemoGObs, kAct, fifo);
   restored.RestoreState(slots_s, slots_g, filled.Slot(0), filled.pushes());
   EXPECT_EQ(restored.size(), 5u);
   EXPECT_EQ(restored.pushes(), 7u);
@@ -641,8 +643,8 @@ TEST(MnemoG, MemoryRestoreStateReproducesInsertsAndRefusesAnInconsistentState) {
 // ---------------------------------------------------------------------------------------------
 // Inside TD3 and DDPG.
 
-const VectorXd kLow = VectorXd::Constant(kAct, -1.0);
-const VectorXd kHigh = VectorXd::Constant(kAct, 1.0);
+const VectorXd kMnemoGLow = VectorXd::Constant(kAct, -1.0);
+const VectorXd kMnemoGHigh = VectorXd::Constant(kAct, 1.0);
 
 TD3Options SmallTD3() {
   TD3Options o = TD3Options::CleanRLDefaults();
@@ -656,9 +658,9 @@ VectorXf TD3ActorAfter(ActionGradientTransform* transform, int updates = 12, int
   Rng init(30), data(31), rng(32);
   TD3Options o = SmallTD3();
   o.threads = threads;
-  TD3 agent(kObs, kLow, kHigh, o, init);
+  TD3 agent(kMnemoGObs, kMnemoGLow, kMnemoGHigh, o, init);
   for (int n = 0; n < updates; ++n)
-    agent.Update(RandomBatch(kObs, kLow, kHigh, 16, data), rng, transform);
+    agent.Update(RandomBatch(kMnemoGObs, kMnemoGLow, kMnemoGHigh, 16, data), rng, transform);
   return agent.actor().params();
 }
 
@@ -667,9 +669,9 @@ VectorXf DDPGActorAfter(ActionGradientTransform* transform, int updates = 8) {
   o.actor_hidden = o.critic_hidden = {16, 16};
   o.batch_size = 16;
   Rng init(33), data(34), rng(35);
-  DDPG agent(kObs, kLow, kHigh, o, init);
+  DDPG agent(kMnemoGObs, kMnemoGLow, kMnemoGHigh, o, init);
   for (int n = 0; n < updates; ++n)
-    agent.Update(RandomBatch(kObs, kLow, kHigh, 16, data), rng, transform);
+    agent.Update(RandomBatch(kMnemoGObs, kMnemoGLow, kMnemoGHigh, 16, data), rng, transform);
   return agent.actor().params();
 }
 
@@ -689,7 +691,7 @@ TEST(MnemoG, TD3WithMnemoGChangesTheActorStepAndIsPlainTD3WhenTheFusionIsTheIden
   for (ActorUpdateForm form : {ActorUpdateForm::kChainRule, ActorUpdateForm::kPerturbedCritic,
                                ActorUpdateForm::kTargetRegression}) {
     o.actor_update = form;
-    MnemoG mnemo(kObs, kAct, 16, o);
+    MnemoG mnemo(kMnemoGObs, kAct, 16, o);
     mnemo.SetProgress(0.5);
     const VectorXf with = TD3ActorAfter(&mnemo);
     EXPECT_TRUE(with.allFinite());
@@ -698,7 +700,7 @@ TEST(MnemoG, TD3WithMnemoGChangesTheActorStepAndIsPlainTD3WhenTheFusionIsTheIden
     EXPECT_EQ(mnemo.memory().size(), 6u * 16u);
   }
   for (FusionForm form : {FusionForm::kConvex, FusionForm::kRecursive}) {
-    MnemoG identity(kObs, kAct, 16, IdentityFusion(form));
+    MnemoG identity(kMnemoGObs, kAct, 16, IdentityFusion(form));
     EXPECT_TRUE(BitsEqual(TD3ActorAfter(&identity), plain)) << ToString(form);
     EXPECT_EQ(identity.memory().size(), 6u * 16u);  // it did run, and stored
   }
@@ -708,7 +710,7 @@ TEST(MnemoG, TD3WithMnemoGOnTwoThreadsGivesTheBitsOfOne) {
   for (MnemoGOptions o : {MnemoGOptions::Default(), MnemoGOptions::LiteralAlg2()}) {
     o.memory.capacity = 100;
     o.perturbation.t_max = 100.0;
-    MnemoG one(kObs, kAct, 16, o), two(kObs, kAct, 16, o);
+    MnemoG one(kMnemoGObs, kAct, 16, o), two(kMnemoGObs, kAct, 16, o);
     EXPECT_TRUE(BitsEqual(TD3ActorAfter(&one, 12, 1), TD3ActorAfter(&two, 12, 2)));
     EXPECT_EQ(Bytes(one), Bytes(two));
   }
@@ -718,10 +720,10 @@ TEST(MnemoG, DDPGWithMnemoGChangesTheActorStepAndIsPlainDDPGWhenTheFusionIsTheId
   const VectorXf plain = DDPGActorAfter(nullptr);
   MnemoGOptions o = MnemoGOptions::Default();
   o.memory.capacity = 100;
-  MnemoG mnemo(kObs, kAct, 16, o);
+  MnemoG mnemo(kMnemoGObs, kAct, 16, o);
   EXPECT_FALSE(BitsEqual(DDPGActorAfter(&mnemo), plain));
   EXPECT_GT(mnemo.memory().size(), 0u);
-  MnemoG identity(kObs, kAct, 16, IdentityFusion(FusionForm::kConvex));
+  MnemoG identity(kMnemoGObs, kAct, 16, IdentityFusion(FusionForm::kConvex));
   EXPECT_TRUE(BitsEqual(DDPGActorAfter(&identity), plain));
 }
 

@@ -33,7 +33,7 @@ namespace {
 using Eigen::MatrixXf;
 using Eigen::VectorXf;
 
-constexpr int kObs = 3;
+constexpr int kAnchorObs = 3;
 
 PPOOptions Tiny() {
   PPOOptions o;
@@ -56,7 +56,7 @@ int ActionDim(PolicyKind kind) {
 
 PPO MakePPO(PolicyKind kind, std::uint64_t seed = 1, PPOOptions o = Tiny()) {
   Rng init(seed);
-  return PPO(kObs, ActionDim(kind), kind, o, init);
+  return PPO(kAnchorObs, ActionDim(kind), kind, o, init);
 }
 
 // A rollout of a made-up environment: random observations, the agent's own samples, a reward that
@@ -136,7 +136,7 @@ TEST(MnemoPiAnchor, EmptyMemoryGivesPlainPPOBitForBit) {
       Rng fill(7);
       FillRollout(a, buf, fill);
       RolloutBuffer buf_b = buf;
-      MnemoPi anchor(kind, kObs, ActionDim(kind), o);
+      MnemoPi anchor(kind, kAnchorObs, ActionDim(kind), o);
       anchor.PrepareRollout(a, buf, 1);
       EXPECT_FALSE(anchor.active());
       EXPECT_FALSE(anchor.last_stats().active);
@@ -160,7 +160,7 @@ TEST(MnemoPiAnchor, InfiniteRhoGivesPlainPPOBitForBit) {
       Rng fill(8);
       FillRollout(a, buf, fill);
       RolloutBuffer buf_b = buf;
-      MnemoPi anchor(kind, kObs, ActionDim(kind), o);
+      MnemoPi anchor(kind, kAnchorObs, ActionDim(kind), o);
       FillMemory(anchor, kind, buf, 1.0f);
       ASSERT_GT(anchor.memory_size(), 0u);
       anchor.PrepareRollout(a, buf, 2);
@@ -182,7 +182,7 @@ TEST(MnemoPiAnchor, FiniteRhoChangesTheUpdate) {
       Rng fill(8);
       FillRollout(a, buf, fill);
       RolloutBuffer buf_b = buf;
-      MnemoPi anchor(kind, kObs, ActionDim(kind), o);
+      MnemoPi anchor(kind, kAnchorObs, ActionDim(kind), o);
       FillMemory(anchor, kind, buf, 1.0f);
       anchor.PrepareRollout(a, buf, 2);
       EXPECT_TRUE(anchor.active());
@@ -216,9 +216,9 @@ struct ConstantMeanCase {
     // PPO's policy gradient at θ_old is zero for the mean, so any move of it is the anchor's.
     Rng rng(21);
     const Eigen::Index tn = buf.size();
-    MatrixXf obs(kObs, 1), a(2, 1), lp(1, 1), v(1, 1);
+    MatrixXf obs(kAnchorObs, 1), a(2, 1), lp(1, 1), v(1, 1);
     for (Eigen::Index c = 0; c < tn; c += 2) {
-      for (int k = 0; k < kObs; ++k) obs(k, 0) = static_cast<float>(rng.Normal());
+      for (int k = 0; k < kAnchorObs; ++k) obs(k, 0) = static_cast<float>(rng.Normal());
       ppo.Sample(obs, rng, a, lp, v);
       for (Eigen::Index d : {c, c + 1}) {
         buf.mutable_obs().col(d) = obs.col(0);
@@ -248,7 +248,7 @@ struct ConstantMeanCase {
 TEST(MnemoPiAnchor, RatioDenominatorsAreTheClosedFormAlignment) {
   ConstantMeanCase c;
   MnemoPiOptions o = AllStored(MnemoPiOptions::Default());
-  MnemoPi anchor(c.kind, kObs, 2, o);
+  MnemoPi anchor(c.kind, kAnchorObs, 2, o);
   anchor.PrepareRollout(c.hist, c.buf, 1);
   anchor.Store();
   anchor.PrepareRollout(c.ppo, c.buf, 2);
@@ -297,7 +297,7 @@ TEST(MnemoPiAnchor, DefaultMovesTheMeanTowardTheHistory) {
     const VectorXf plain = c.MeanDirection(nullptr);
     MnemoPiOptions o = AllStored(MnemoPiOptions::Default());
     o.form = form;
-    MnemoPi anchor(c.kind, kObs, 2, o);
+    MnemoPi anchor(c.kind, kAnchorObs, 2, o);
     anchor.PrepareRollout(c.hist, c.buf, 1);
     anchor.Store();
     anchor.PrepareRollout(c.ppo, c.buf, 2);
@@ -317,7 +317,7 @@ TEST(MnemoPiAnchor, DefaultMovesTheMeanTowardTheHistory) {
     // And a history on the other side pulls the other way.
     ConstantMeanCase d;
     d.hist.actor().bias(d.hist.actor().num_layers() - 1)(0) -= 2.0f * d.delta;
-    MnemoPi other(d.kind, kObs, 2, o);
+    MnemoPi other(d.kind, kAnchorObs, 2, o);
     other.PrepareRollout(d.hist, d.buf, 1);
     other.Store();
     other.PrepareRollout(d.ppo, d.buf, 2);
@@ -334,7 +334,7 @@ TEST(MnemoPiAnchor, PenaltyGradientIsTheKlGradient) {
   MnemoPiOptions o = AllStored(MnemoPiOptions::Default());
   o.form = MnemoPiForm::kAlignKLPenalty;
   o.penalty_coef = 0.5;
-  MnemoPi anchor(c.kind, kObs, 2, o);
+  MnemoPi anchor(c.kind, kAnchorObs, 2, o);
   anchor.PrepareRollout(c.hist, c.buf, 1);
   anchor.Store();
   anchor.PrepareRollout(c.ppo, c.buf, 2);
@@ -356,7 +356,7 @@ TEST(MnemoPiAnchor, LiteralEq17HasNoPolicyGradient) {
   ConstantMeanCase c;
   MnemoPiOptions o = AllStored(MnemoPiOptions::LiteralEq17());
   o.store_before_retrieval = false;  // π_hist = the shifted policy alone (hand-computable)
-  MnemoPi anchor(c.kind, kObs, 2, o);
+  MnemoPi anchor(c.kind, kAnchorObs, 2, o);
   anchor.PrepareRollout(c.hist, c.buf, 1);
   anchor.Store();
   anchor.PrepareRollout(c.ppo, c.buf, 2);
@@ -402,7 +402,7 @@ TEST(MnemoPiAnchor, LiteralEq17HasNoPolicyGradient) {
   buf.ComputeAdvantages(po.gamma, po.gae_lambda);
   MnemoPiOptions oc = MnemoPiOptions::LiteralEq17();
   oc.history = HistoryForm::kBarycenter;
-  MnemoPi cat_anchor(PolicyKind::kCategorical, kObs, 3, oc);
+  MnemoPi cat_anchor(PolicyKind::kCategorical, kAnchorObs, 3, oc);
   FillMemory(cat_anchor, PolicyKind::kCategorical, buf, 1.0f);
   cat_anchor.PrepareRollout(cat, buf, 2);
   ASSERT_TRUE(cat_anchor.active());
@@ -419,7 +419,7 @@ TEST(MnemoPiAnchor, LiteralFormsRun) {
       if (kind == PolicyKind::kCategorical) o.history = HistoryForm::kBarycenter;
       PPO ppo = MakePPO(kind);
       RolloutBuffer buf = ppo.MakeRolloutBuffer();
-      MnemoPi anchor(kind, kObs, ActionDim(kind), o);
+      MnemoPi anchor(kind, kAnchorObs, ActionDim(kind), o);
       Rng rng(5);
       bool was_active = false;
       for (std::int64_t it = 1; it <= 3; ++it) {
@@ -445,7 +445,7 @@ TEST(MnemoPiAnchor, PeriodSkipsTheCouplingOnOtherIterations) {
     RolloutBuffer buf = a.MakeRolloutBuffer();
     Rng fill(8);
     FillRollout(a, buf, fill);
-    MnemoPi anchor(kind, kObs, ActionDim(kind), o);
+    MnemoPi anchor(kind, kAnchorObs, ActionDim(kind), o);
     FillMemory(anchor, kind, buf, 1.0f);
     for (std::int64_t it : {3, 4}) {
       PPO x = a, y = b;
@@ -467,7 +467,7 @@ TEST(MnemoPiAnchor, StoresEvenlySpacedColumns) {
   RolloutBuffer buf = ppo.MakeRolloutBuffer();  // TN = 32
   Rng fill(2);
   FillRollout(ppo, buf, fill);
-  MnemoPi anchor(PolicyKind::kDiagGaussian, kObs, 2, o);
+  MnemoPi anchor(PolicyKind::kDiagGaussian, kAnchorObs, 2, o);
   anchor.PrepareRollout(ppo, buf, 1);
   anchor.Store();
   anchor.Store();  // once per PrepareRollout
@@ -500,7 +500,7 @@ TEST(MnemoPiAnchor, SaveLoadResumesExactly) {
     const int act = ActionDim(k.kind);
     PPO a = MakePPO(k.kind);
     RolloutBuffer buf = a.MakeRolloutBuffer();
-    MnemoPi anchor(k.kind, kObs, act, k.options);
+    MnemoPi anchor(k.kind, kAnchorObs, act, k.options);
     Rng rng(31);
     for (std::int64_t it = 1; it <= 2; ++it) {
       FillRollout(a, buf, rng);
@@ -514,7 +514,7 @@ TEST(MnemoPiAnchor, SaveLoadResumesExactly) {
     std::stringstream saved, saved_ppo;
     anchor.Save(saved);
     a.Save(saved_ppo);
-    MnemoPi resumed(k.kind, kObs, act, k.options);
+    MnemoPi resumed(k.kind, kAnchorObs, act, k.options);
     resumed.Load(saved);
     PPO b = MakePPO(k.kind, 99);
     b.Load(saved_ppo);
@@ -549,13 +549,13 @@ TEST(MnemoPiAnchor, LoadChecksShapesAndChangesNothingOnError) {
   RolloutBuffer buf = ppo.MakeRolloutBuffer();
   Rng rng(3);
   FillRollout(ppo, buf, rng);
-  MnemoPi anchor(PolicyKind::kDiagGaussian, kObs, 2, MnemoPiOptions::Default());
+  MnemoPi anchor(PolicyKind::kDiagGaussian, kAnchorObs, 2, MnemoPiOptions::Default());
   anchor.PrepareRollout(ppo, buf, 1);
   anchor.Store();
   std::stringstream saved;
   anchor.Save(saved);
 
-  MnemoPi other(PolicyKind::kDiagGaussian, kObs + 1, 2, MnemoPiOptions::Default());
+  MnemoPi other(PolicyKind::kDiagGaussian, kAnchorObs + 1, 2, MnemoPiOptions::Default());
   std::stringstream before;
   other.Save(before);
   try {
@@ -566,7 +566,7 @@ TEST(MnemoPiAnchor, LoadChecksShapesAndChangesNothingOnError) {
     EXPECT_NE(std::string(e.what()).find("mnemo_pi.obs_dim"), std::string::npos) << e.what();
   }
   // A truncated stream: nothing changes either.
-  MnemoPi same(PolicyKind::kDiagGaussian, kObs, 2, MnemoPiOptions::Default());
+  MnemoPi same(PolicyKind::kDiagGaussian, kAnchorObs, 2, MnemoPiOptions::Default());
   std::stringstream same_before;
   same.Save(same_before);
   std::stringstream cut(saved.str().substr(0, saved.str().size() - 20));
@@ -590,7 +590,7 @@ TEST(MnemoPiAnchor, ApplyDoesNotAllocate) {
       RolloutBuffer buf = ppo.MakeRolloutBuffer();
       Rng rng(4);
       FillRollout(ppo, buf, rng);
-      MnemoPi anchor(kind, kObs, ActionDim(kind), o);
+      MnemoPi anchor(kind, kAnchorObs, ActionDim(kind), o);
       FillMemory(anchor, kind, buf, 0.5f);
       anchor.PrepareRollout(ppo, buf, 2);
       ASSERT_TRUE(anchor.active()) << ToString(form);
@@ -630,15 +630,16 @@ TEST(MnemoPiAnchor, BadOptionsAreRefusedNamingTheField) {
   };
   for (const auto& [options, field] : bad) {
     ExpectInvalid([&] { options.Validate(); }, field);
-    ExpectInvalid([&] { MnemoPi(PolicyKind::kDiagGaussian, kObs, 2, options); }, field);
+    ExpectInvalid([&] { MnemoPi(PolicyKind::kDiagGaussian, kAnchorObs, 2, options); }, field);
   }
   ExpectInvalid([&] { with([](MnemoPiOptions& o) { o.period = -3; }).Validate("train.mnemo_pi"); },
                 "train.mnemo_pi.period: must be >= 1 (got -3)");
   MnemoPiOptions reverse = MnemoPiOptions::Default();
   reverse.alignment.kl = ProxKL::kReverse;
-  ExpectInvalid([&] { MnemoPi(PolicyKind::kCategorical, kObs, 3, reverse); },
+  ExpectInvalid([&] { MnemoPi(PolicyKind::kCategorical, kAnchorObs, 3, reverse); },
                 "mnemo_pi.alignment.kl");
-  MnemoPi(PolicyKind::kDiagGaussian, kObs, 2, reverse);  // the Gaussian has App. C's root find
+  MnemoPi(PolicyKind::kDiagGaussian, kAnchorObs, 2,
+          reverse);  // the Gaussian has App. C's root find
   ExpectInvalid([&] { MnemoPi(PolicyKind::kDiagGaussian, 0, 2, MnemoPiOptions::Default()); },
                 "mnemo_pi.obs_dim");
   ExpectInvalid([] { ParseMnemoPiForm("ratio", "mnemo_pi.form"); }, "mnemo_pi.form");
@@ -651,7 +652,7 @@ TEST(MnemoPiAnchor, BadOptionsAreRefusedNamingTheField) {
   MnemoPiOptions::LiteralAlg3().Validate();
   PPO ppo = MakePPO(PolicyKind::kDiagGaussian);
   RolloutBuffer buf = ppo.MakeRolloutBuffer();
-  MnemoPi anchor(PolicyKind::kDiagGaussian, kObs, 2, MnemoPiOptions::Default());
+  MnemoPi anchor(PolicyKind::kDiagGaussian, kAnchorObs, 2, MnemoPiOptions::Default());
   ExpectInvalid([&] { anchor.PrepareRollout(ppo, buf, 0); }, "mnemo_pi.iteration");
   PPO cat = MakePPO(PolicyKind::kCategorical);
   RolloutBuffer cat_buf = cat.MakeRolloutBuffer();

@@ -18,7 +18,7 @@ using Eigen::Index;
 using Eigen::MatrixXf;
 using Eigen::VectorXd;
 
-MatrixXf Normal(Index rows, Index cols, Rng& rng, double scale = 1.0) {
+MatrixXf MemoryNormal(Index rows, Index cols, Rng& rng, double scale = 1.0) {
   MatrixXf x(rows, cols);
   for (Index i = 0; i < x.size(); ++i) x.data()[i] = static_cast<float>(scale * rng.Normal());
   return x;
@@ -32,7 +32,7 @@ MatrixXf PositiveStd(Index rows, Index cols, Rng& rng) {
 }
 
 // Columns that are float probability vectors (a float softmax of normals).
-MatrixXf Probabilities(Index n, Index cols, Rng& rng) {
+MatrixXf MemoryProbabilities(Index n, Index cols, Rng& rng) {
   MatrixXf p(n, cols);
   for (Index b = 0; b < cols; ++b) {
     double sum = 0.0;
@@ -56,9 +56,9 @@ void CheckSameAsReference(PolicyKind kind, Eviction eviction, std::uint64_t seed
     EvolutionTrace<VectorXd> trace(options);
     for (int batch = 0; batch < 10; ++batch) {
       const auto n = static_cast<Index>(rng.Below(12));
-      const MatrixXf s = Normal(d, n, rng);
+      const MatrixXf s = MemoryNormal(d, n, rng);
       if (kind == PolicyKind::kDiagGaussian) {
-        const MatrixXf mu = Normal(d_a, n, rng), sigma = PositiveStd(d_a, n, rng);
+        const MatrixXf mu = MemoryNormal(d_a, n, rng), sigma = PositiveStd(d_a, n, rng);
         memory.Insert(s, mu, sigma);
         for (Index j = 0; j < n; ++j) {
           VectorXd signal(2 * d_a);
@@ -66,7 +66,7 @@ void CheckSameAsReference(PolicyKind kind, Eviction eviction, std::uint64_t seed
           trace.Push(s.col(j).cast<double>(), signal);
         }
       } else {
-        const MatrixXf p = Probabilities(d_a, n, rng);
+        const MatrixXf p = MemoryProbabilities(d_a, n, rng);
         memory.Insert(s, p);
         for (Index j = 0; j < n; ++j) trace.Push(s.col(j).cast<double>(), p.col(j).cast<double>());
       }
@@ -99,9 +99,9 @@ TEST(MnemoPiMemory, BadItemsAreRefusedNamingTheFieldAndNothingIsStored) {
   Rng rng(3);
   DistributionMemory g(PolicyKind::kDiagGaussian, 3, 2, {.capacity = 8});
   DistributionMemory c(PolicyKind::kCategorical, 3, 4, {.capacity = 8});
-  const MatrixXf s = Normal(3, 2, rng);
-  MatrixXf mu = Normal(2, 2, rng), sigma = PositiveStd(2, 2, rng);
-  MatrixXf p = Probabilities(4, 2, rng);
+  const MatrixXf s = MemoryNormal(3, 2, rng);
+  MatrixXf mu = MemoryNormal(2, 2, rng), sigma = PositiveStd(2, 2, rng);
+  MatrixXf p = MemoryProbabilities(4, 2, rng);
   MatrixXf bad_sigma = sigma;
   bad_sigma(1, 1) = 0.0f;
   testing::ExpectThrowsNaming([&] { g.Insert(s, mu, bad_sigma); }, "stds", "column 1 row 1");
@@ -138,13 +138,13 @@ TEST(MnemoPiMemory, SaveLoadIsBitExactAndContinuesIdentically) {
       const EvolutionTraceOptions options{.capacity = 17, .eviction = eviction, .seed = 5};
       DistributionMemory a(kind, 4, 3, options), b(kind, 4, 3, options);
       const auto push = [&](DistributionMemory& m, Rng& r, Index n) {
-        const MatrixXf s = Normal(4, n, r);
+        const MatrixXf s = MemoryNormal(4, n, r);
         if (kind == PolicyKind::kDiagGaussian) {
-          const MatrixXf mu = Normal(3, n, r);
+          const MatrixXf mu = MemoryNormal(3, n, r);
           const MatrixXf sigma = PositiveStd(3, n, r);
           m.Insert(s, mu, sigma);
         } else {
-          m.Insert(s, Probabilities(3, n, r));
+          m.Insert(s, MemoryProbabilities(3, n, r));
         }
       };
       push(a, rng, 40);  // full, wrapped (FIFO) / with reservoir draws
@@ -175,7 +175,8 @@ TEST(MnemoPiMemory, SaveLoadIsBitExactAndContinuesIdentically) {
 TEST(MnemoPiMemory, LoadRefusesAnotherShapeAndChangesNothing) {
   Rng rng(4);
   DistributionMemory a(PolicyKind::kDiagGaussian, 4, 3, {.capacity = 10});
-  const MatrixXf s0 = Normal(4, 5, rng), mu0 = Normal(3, 5, rng), sd0 = PositiveStd(3, 5, rng);
+  const MatrixXf s0 = MemoryNormal(4, 5, rng), mu0 = MemoryNormal(3, 5, rng),
+                 sd0 = PositiveStd(3, 5, rng);
   a.Insert(s0, mu0, sd0);
   std::stringstream stream;
   a.Save(stream);

@@ -103,7 +103,7 @@ TEST(Adam, StepOnANetworkAndLearningRateSchedule) {
 }
 
 template <typename F>
-void ExpectInvalid(F&& call, const std::string& field, const std::string& value) {
+void ExpectOptimInvalid(F&& call, const std::string& field, const std::string& value) {
   try {
     call();
     ADD_FAILURE() << "no throw; expected field " << field;
@@ -168,12 +168,13 @@ TEST(Adam, ApplyOnRangesIsStepBitForBit) {
 }
 
 TEST(Adam, BadOptionsThrowNamingTheField) {
-  ExpectInvalid([] { AdamOptions{.learning_rate = -1}.Validate(); }, "adam.learning_rate", "-1");
-  ExpectInvalid([] { AdamOptions{.beta1 = 1.0}.Validate("actor_adam"); }, "actor_adam.beta1",
-                "got 1");
-  ExpectInvalid([] { AdamOptions{.beta2 = -0.1}.Validate(); }, "adam.beta2", "-0.1");
-  ExpectInvalid([] { AdamOptions{.eps = -1e-8}.Validate(); }, "adam.eps", "e-08");
-  ExpectInvalid([] { Adam(4, AdamOptions{.beta1 = std::nan("")}); }, "adam.beta1", "nan");
+  ExpectOptimInvalid([] { AdamOptions{.learning_rate = -1}.Validate(); }, "adam.learning_rate",
+                     "-1");
+  ExpectOptimInvalid([] { AdamOptions{.beta1 = 1.0}.Validate("actor_adam"); }, "actor_adam.beta1",
+                     "got 1");
+  ExpectOptimInvalid([] { AdamOptions{.beta2 = -0.1}.Validate(); }, "adam.beta2", "-0.1");
+  ExpectOptimInvalid([] { AdamOptions{.eps = -1e-8}.Validate(); }, "adam.eps", "e-08");
+  ExpectOptimInvalid([] { Adam(4, AdamOptions{.beta1 = std::nan("")}); }, "adam.beta1", "nan");
 }
 
 TEST(ClipGradNorm, ScalesToMaxNormOnlyWhenAbove) {
@@ -187,7 +188,7 @@ TEST(ClipGradNorm, ScalesToMaxNormOnlyWhenAbove) {
   EXPECT_FLOAT_EQ(g(0), static_cast<float>(3.0 * c));
   EXPECT_FLOAT_EQ(g(1), static_cast<float>(4.0 * c));
   EXPECT_NEAR(g.norm(), 1.0, 1e-6);
-  ExpectInvalid([&] { ClipGradNorm(g, 0.0); }, "clip.max_norm", "got 0");
+  ExpectOptimInvalid([&] { ClipGradNorm(g, 0.0); }, "clip.max_norm", "got 0");
 }
 
 TEST(ClipGradNorm, OneNormAcrossSeveralNetworks) {
@@ -223,11 +224,11 @@ TEST(Polyak, BlendsTargetTowardsOnline) {
     EXPECT_FLOAT_EQ(target.params()(i), 0.25f * online.params()(i) + 0.75f * t0(i));
   PolyakUpdate(online, target, 1.0);  // τ = 1: a copy
   EXPECT_TRUE((target.params().array() == online.params().array()).all());
-  ExpectInvalid([&] { PolyakUpdate(online, target, 1.5); }, "polyak.tau", "1.5");
+  ExpectOptimInvalid([&] { PolyakUpdate(online, target, 1.5); }, "polyak.tau", "1.5");
   MlpOptions other = o;
   other.output_dim = 1;
   Mlp wrong(other);
-  ExpectInvalid([&] { PolyakUpdate(online, wrong, 0.5); }, "polyak.target.output_dim", "2");
+  ExpectOptimInvalid([&] { PolyakUpdate(online, wrong, 0.5); }, "polyak.target.output_dim", "2");
 }
 
 }  // namespace

@@ -31,7 +31,7 @@ bool BitEqual(const Eigen::VectorXf& a, const Eigen::VectorXf& b) {
 }
 
 template <typename F>
-void ExpectInvalid(F&& call, const std::string& field, const std::string& value) {
+void ExpectSerializeInvalid(F&& call, const std::string& field, const std::string& value) {
   try {
     call();
     ADD_FAILURE() << "no throw; expected field " << field;
@@ -99,7 +99,7 @@ TEST(NnSerialize, LoadOfAnotherArchitectureIsRefusedNamingTheField) {
   Rng rng(3);
   InitPyTorchDefault(big, rng);
   const Eigen::VectorXf before = big.params();
-  ExpectInvalid(
+  ExpectSerializeInvalid(
       [&] {
         std::istringstream in(bytes);
         big.Load(in);
@@ -110,7 +110,7 @@ TEST(NnSerialize, LoadOfAnotherArchitectureIsRefusedNamingTheField) {
   MlpOptions other_bounds = Actor(64);
   other_bounds.action_high[2] = 0.75f;
   Mlp bounds(other_bounds);
-  ExpectInvalid(
+  ExpectSerializeInvalid(
       [&] {
         std::istringstream in(bytes);
         bounds.Load(in);
@@ -120,7 +120,7 @@ TEST(NnSerialize, LoadOfAnotherArchitectureIsRefusedNamingTheField) {
   MlpOptions tanh_hidden = Actor(64);
   tanh_hidden.activation = Activation::kTanh;
   Mlp act(tanh_hidden);
-  ExpectInvalid(
+  ExpectSerializeInvalid(
       [&] {
         std::istringstream in(bytes);
         act.Load(in);
@@ -134,13 +134,13 @@ TEST(NnSerialize, TruncatedOrForeignRecordsAreRefused) {
   net.Save(buffer);
   const std::string bytes = buffer.str();
   Mlp target(Actor(16));
-  ExpectInvalid(
+  ExpectSerializeInvalid(
       [&] {
         std::istringstream in(bytes.substr(0, bytes.size() - 3));
         target.Load(in);
       },
       "mlp.params", "ended early");
-  ExpectInvalid(
+  ExpectSerializeInvalid(
       [&] {
         std::istringstream in("not a record at all");
         target.Load(in);
@@ -148,7 +148,7 @@ TEST(NnSerialize, TruncatedOrForeignRecordsAreRefused) {
       "mlp.magic", "MNEMO-NN");
   std::string wrong_version = bytes;
   wrong_version[8] = 9;  // the u32 after the 8-byte magic
-  ExpectInvalid(
+  ExpectSerializeInvalid(
       [&] {
         std::istringstream in(wrong_version);
         target.Load(in);
@@ -158,14 +158,14 @@ TEST(NnSerialize, TruncatedOrForeignRecordsAreRefused) {
   Adam adam(net);
   std::stringstream adam_bytes;
   adam.Save(adam_bytes);
-  ExpectInvalid([&] { target.Load(adam_bytes); }, "mlp.kind", "got 2");
+  ExpectSerializeInvalid([&] { target.Load(adam_bytes); }, "mlp.kind", "got 2");
   std::istringstream net_bytes(bytes);
-  ExpectInvalid([&] { adam.Load(net_bytes); }, "adam.kind", "got 1");
+  ExpectSerializeInvalid([&] { adam.Load(net_bytes); }, "adam.kind", "got 1");
   // An Adam state for another parameter count.
   Adam other(7, AdamOptions{});
   std::stringstream other_bytes;
   other.Save(other_bytes);
-  ExpectInvalid([&] { adam.Load(other_bytes); }, "adam.size", "stored 7");
+  ExpectSerializeInvalid([&] { adam.Load(other_bytes); }, "adam.size", "stored 7");
 }
 
 }  // namespace

@@ -25,7 +25,7 @@ using testing::ScratchDir;
 
 // The error message of f(), or "no error".
 template <class F>
-std::string ErrorOf(F&& f) {
+std::string ConfigErrorOf(F&& f) {
   try {
     f();
   } catch (const InvalidArgument& e) {
@@ -320,61 +320,62 @@ TEST(TrainConfig, FileErrorsNameFileLineKeyAndValue) {
   r.env_id = "Pendulum-v1";
   r.preset = "none";
   r.config_files = {bad_range};
-  EXPECT_EQ(ErrorOf([&] { ResolveTrainConfig(r); }),
+  EXPECT_EQ(ConfigErrorOf([&] { ResolveTrainConfig(r); }),
             bad_range.string() + ":4: td3.gamma: must be in [0, 1] (got 1.5)");
 
   const fs::path not_number = dir.Write("b.yaml", "td3:\n  tau: fast\n");
   r.config_files = {not_number};
-  EXPECT_EQ(ErrorOf([&] { ResolveTrainConfig(r); }),
+  EXPECT_EQ(ConfigErrorOf([&] { ResolveTrainConfig(r); }),
             not_number.string() + ":2: td3.tau: not a number (got fast)");
 
   const fs::path typo = dir.Write("c.yaml", "td3:\n  gama: 0.9\n");
   r.config_files = {typo};
-  EXPECT_EQ(ErrorOf([&] { ResolveTrainConfig(r); }),
+  EXPECT_EQ(ConfigErrorOf([&] { ResolveTrainConfig(r); }),
             typo.string() + ":2: td3.gama: unknown key; did you mean td3.gamma?");
 
   const fs::path wrong_section = dir.Write("d.yaml", "\ngamma: 0.9\n");
   r.config_files = {wrong_section};
-  EXPECT_EQ(ErrorOf([&] { ResolveTrainConfig(r); }),
+  EXPECT_EQ(ConfigErrorOf([&] { ResolveTrainConfig(r); }),
             wrong_section.string() +
                 ":2: gamma: unknown key; did you mean td3.gamma, ddpg.gamma or ppo.gamma?");
 
   const fs::path syntax = dir.Write("e.yaml", "td3:\n  gamma: [0.9\n");
   r.config_files = {syntax};
-  const std::string message = ErrorOf([&] { ResolveTrainConfig(r); });
+  const std::string message = ConfigErrorOf([&] { ResolveTrainConfig(r); });
   EXPECT_TRUE(Contains(message, syntax.string() + ":")) << message;
   EXPECT_TRUE(Contains(message, "YAML syntax error")) << message;
 
   const fs::path list = dir.Write("f.yaml", "td3:\n  actor_hidden: [64, 0]\n");
   r.config_files = {list};
   r.total_steps = 100000;
-  EXPECT_EQ(ErrorOf([&] { ResolveTrainConfig(r); }),
+  EXPECT_EQ(ConfigErrorOf([&] { ResolveTrainConfig(r); }),
             list.string() + ":2: td3.actor_hidden[1]: must be >= 1 (got 0)");
 }
 
 TEST(TrainConfig, SetErrorsNameKeyAndValue) {
   TrainConfig c;
-  EXPECT_EQ(ErrorOf([&] { ApplySet(c, "td3.gamma=abc"); }),
+  EXPECT_EQ(ConfigErrorOf([&] { ApplySet(c, "td3.gamma=abc"); }),
             "--set: td3.gamma: not a number (got abc)");
-  EXPECT_EQ(ErrorOf([&] { ApplySet(c, "td3.batch_size=1.5"); }),
+  EXPECT_EQ(ConfigErrorOf([&] { ApplySet(c, "td3.batch_size=1.5"); }),
             "--set: td3.batch_size: not an integer (got 1.5)");
-  EXPECT_EQ(ErrorOf([&] { ApplySet(c, "td3.gamma"); }),
+  EXPECT_EQ(ConfigErrorOf([&] { ApplySet(c, "td3.gamma"); }),
             "--set: expected key=value (got td3.gamma)");
-  EXPECT_EQ(ErrorOf([&] { ApplySet(c, "td3.actor_hidden=64"); }),
+  EXPECT_EQ(ConfigErrorOf([&] { ApplySet(c, "td3.actor_hidden=64"); }),
             "--set: td3.actor_hidden: expected a list of integers such as [256, 256] (got 64)");
-  const std::string weighting = ErrorOf([&] { ApplySet(c, "mnemo.retrieval.weighting=softmaxx"); });
+  const std::string weighting =
+      ConfigErrorOf([&] { ApplySet(c, "mnemo.retrieval.weighting=softmaxx"); });
   EXPECT_EQ(weighting.rfind("--set: mnemo.retrieval.weighting: ", 0), 0u) << weighting;
   EXPECT_TRUE(Contains(weighting, "median_softmax")) << weighting;
   EXPECT_TRUE(Contains(weighting, "softmaxx")) << weighting;
-  EXPECT_EQ(ErrorOf([&] { ApplySet(c, "td3.learning_rate=0.1"); }),
+  EXPECT_EQ(ConfigErrorOf([&] { ApplySet(c, "td3.learning_rate=0.1"); }),
             "--set: td3.learning_rate: unknown key; did you mean "
             "td3.actor_optimizer.learning_rate or td3.critic_optimizer.learning_rate?");
-  EXPECT_TRUE(Contains(ErrorOf([&] { ApplySet(c, "td3.actor_optimizer=0.1"); }),
+  EXPECT_TRUE(Contains(ConfigErrorOf([&] { ApplySet(c, "td3.actor_optimizer=0.1"); }),
                        "is a section, not a key"));
   // a value out of range is refused by Validate, naming --set as its origin
   ApplySet(c, "train.env_id=Pendulum-v1");
   ApplySet(c, "td3.tau=-0.5");
-  EXPECT_EQ(ErrorOf([&] { c.Validate(); }), "--set: td3.tau: must be in [0, 1] (got -0.5)");
+  EXPECT_EQ(ConfigErrorOf([&] { c.Validate(); }), "--set: td3.tau: must be in [0, 1] (got -0.5)");
 }
 
 TEST(TrainConfig, SetAcceptsListsIntegralFloatsAndNull) {
@@ -396,38 +397,38 @@ TEST(TrainConfig, LoopFieldsAreValidated) {
   c.total_steps = 1000;
   EXPECT_NO_THROW(c.Validate());
   c.total_steps = 0;
-  EXPECT_EQ(ErrorOf([&] { c.Validate(); }), "train.total_steps: must be >= 1 (got 0)");
+  EXPECT_EQ(ConfigErrorOf([&] { c.Validate(); }), "train.total_steps: must be >= 1 (got 0)");
   c.total_steps = 1000;
   c.eval_episodes = 0;
-  EXPECT_EQ(ErrorOf([&] { c.Validate(); }), "train.eval_episodes: must be >= 1 (got 0)");
+  EXPECT_EQ(ConfigErrorOf([&] { c.Validate(); }), "train.eval_episodes: must be >= 1 (got 0)");
   c.eval_episodes = 10;
   c.checkpoint_keep = 0;
-  EXPECT_EQ(ErrorOf([&] { c.Validate(); }), "train.checkpoint_keep: must be >= 1 (got 0)");
+  EXPECT_EQ(ConfigErrorOf([&] { c.Validate(); }), "train.checkpoint_keep: must be >= 1 (got 0)");
   c.checkpoint_keep = 2;
   c.td3.learning_starts = 1000;  // the run would never update
-  EXPECT_TRUE(Contains(ErrorOf([&] { c.Validate(); }), "td3.learning_starts: must be below"));
+  EXPECT_TRUE(Contains(ConfigErrorOf([&] { c.Validate(); }), "td3.learning_starts: must be below"));
   c.td3.learning_starts = 100;
   c.td3.buffer_size = 50;  // smaller than a batch
-  EXPECT_TRUE(Contains(ErrorOf([&] { c.Validate(); }), "td3.batch_size: must not exceed"));
+  EXPECT_TRUE(Contains(ConfigErrorOf([&] { c.Validate(); }), "td3.batch_size: must not exceed"));
 }
 
 TEST(TrainConfig, DiscreteAndUnknownEnvsAreRefused) {
   TrainConfig c;
   c.total_steps = 100'000;
   c.env_id = "CartPole-v1";
-  const std::string discrete = ErrorOf([&] { c.Validate(); });
+  const std::string discrete = ConfigErrorOf([&] { c.Validate(); });
   EXPECT_EQ(discrete.rfind("train.env_id: td3 needs a continuous (Box) action space", 0), 0u)
       << discrete;
   EXPECT_TRUE(Contains(discrete, "Discrete(2)")) << discrete;
   EXPECT_TRUE(Contains(discrete, "(got CartPole-v1)")) << discrete;
   c.algo = Algo::kDdpg;
-  EXPECT_TRUE(Contains(ErrorOf([&] { c.Validate(); }), "ddpg needs a continuous"));
+  EXPECT_TRUE(Contains(ConfigErrorOf([&] { c.Validate(); }), "ddpg needs a continuous"));
   c.env_id = "Pendulum-v2";
-  const std::string unknown = ErrorOf([&] { c.Validate(); });
+  const std::string unknown = ConfigErrorOf([&] { c.Validate(); });
   EXPECT_EQ(unknown.rfind("train.env_id: unknown env id (got Pendulum-v2)", 0), 0u) << unknown;
   EXPECT_TRUE(Contains(unknown, "Pendulum-v1")) << unknown;
   c.env_id = "";
-  EXPECT_TRUE(Contains(ErrorOf([&] { c.Validate(); }), "train.env_id: required"));
+  EXPECT_TRUE(Contains(ConfigErrorOf([&] { c.Validate(); }), "train.env_id: required"));
 }
 
 TEST(TrainConfig, ShippedPresetsParseNameRegisteredIdsAndValidate) {
@@ -480,7 +481,7 @@ TEST(TrainConfig, NamedPresetIsRefusedForAnotherEnv) {
   r.algo = Algo::kTd3;
   r.env_id = "Hopper-v4";
   r.preset = "rltools-pendulum";
-  EXPECT_EQ(ErrorOf([&] { ResolveTrainConfig(r); }),
+  EXPECT_EQ(ConfigErrorOf([&] { ResolveTrainConfig(r); }),
             "--preset: rltools-pendulum is for Pendulum-v1 (got --env Hopper-v4)");
   r.env_id.reset();  // the preset names its env
   const TrainConfig c = ResolveTrainConfig(r);
@@ -488,20 +489,20 @@ TEST(TrainConfig, NamedPresetIsRefusedForAnotherEnv) {
   EXPECT_EQ(c.eval_every, 0);
   EXPECT_EQ(c.eval_episodes, 10);
   r.preset = "no-such-preset";
-  EXPECT_TRUE(Contains(ErrorOf([&] { ResolveTrainConfig(r); }), "rltools-pendulum"));
+  EXPECT_TRUE(Contains(ConfigErrorOf([&] { ResolveTrainConfig(r); }), "rltools-pendulum"));
 }
 
 TEST(TrainConfig, PresetFileErrorsNameFileAndEntry) {
   ScratchDir dir("config_preset_errors");
   const fs::path no_provenance = dir.Write("td3.yaml", "Pendulum-v1:\n  td3:\n    gamma: 0.9\n");
   EXPECT_EQ(
-      ErrorOf([&] { LoadPresetFile(Algo::kTd3, no_provenance); }),
+      ConfigErrorOf([&] { LoadPresetFile(Algo::kTd3, no_provenance); }),
       no_provenance.string() +
           ":1 (Pendulum-v1): provenance: missing (every entry says where its values come from)");
   const fs::path other =
       dir.Write("x.yaml", "Pendulum-v1:\n  provenance: p\n  ddpg:\n    gamma: 0.9\n");
   EXPECT_EQ(
-      ErrorOf([&] { LoadPresetFile(Algo::kTd3, other); }),
+      ConfigErrorOf([&] { LoadPresetFile(Algo::kTd3, other); }),
       other.string() + ":4 (Pendulum-v1): ddpg.gamma: a td3 preset cannot set the ddpg section");
 }
 
