@@ -63,6 +63,17 @@ class CheckMessage {
 // Formats a double with 17 significant digits (round-trips exactly), for messages.
 std::string FormatNumber(double x);
 
+// Runs `validate` (e.g. a nested options struct's Validate) and re-throws its InvalidArgument with
+// "<prefix>." in front of the field it names.
+template <class F>
+void WithFieldPrefix(const std::string& prefix, F&& validate) {
+  try {
+    validate();
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(prefix + "." + e.what());
+  }
+}
+
 // Input validation helpers. Each throws InvalidArgument naming `field` and the offending value.
 void RequireFinite(double x, std::string_view field);
 void RequireFinite(const Eigen::Ref<const Eigen::MatrixXd>& x, std::string_view field);

@@ -23,16 +23,6 @@ using Eigen::Index;
 constexpr char kMagic[] = "MNEMO-MG";
 constexpr std::uint32_t kVersion = 1;
 
-// Runs `validate` and re-throws its InvalidArgument with "<prefix>." in front of the field.
-template <class F>
-void Prefixed(const std::string& prefix, F&& validate) {
-  try {
-    validate();
-  } catch (const InvalidArgument& e) {
-    throw InvalidArgument(prefix + "." + e.what());
-  }
-}
-
 int RequireDim(int n, std::string_view field) {
   if (n < 1) ThrowInvalid(field, fmt::format("must be >= 1 (got {})", n));
   return n;
@@ -109,15 +99,15 @@ void MnemoGOptions::Validate(std::string_view field) const {
   if (memory.eviction != Eviction::kFifo && memory.eviction != Eviction::kReservoir)
     ThrowInvalid(f + ".memory.eviction",
                  fmt::format("is not an Eviction (got {})", static_cast<int>(memory.eviction)));
-  Prefixed(f + ".retrieval.similarity", [&] { retrieval.similarity.Validate(); });
-  Prefixed(f + ".retrieval", [&] { retrieval.Validate(); });
-  Prefixed(f + ".fusion", [&] { fusion.Validate(); });
+  WithFieldPrefix(f + ".retrieval.similarity", [&] { retrieval.similarity.Validate(); });
+  WithFieldPrefix(f + ".retrieval", [&] { retrieval.Validate(); });
+  WithFieldPrefix(f + ".fusion", [&] { fusion.Validate(); });
   if (actor_update != ActorUpdateForm::kPerturbedCritic &&
       actor_update != ActorUpdateForm::kChainRule &&
       actor_update != ActorUpdateForm::kTargetRegression)
     ThrowInvalid(f + ".actor_update",
                  fmt::format("is not an ActorUpdateForm (got {})", static_cast<int>(actor_update)));
-  Prefixed(f + ".perturbation", [&] { perturbation.Validate(); });
+  WithFieldPrefix(f + ".perturbation", [&] { perturbation.Validate(); });
   for (const auto& [states, name] :
        {std::pair{query_states, ".query_states"}, std::pair{store_states, ".store_states"}})
     if (states != MnemoStates::kMinibatch && states != MnemoStates::kEnvironment)

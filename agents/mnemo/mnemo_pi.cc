@@ -31,15 +31,6 @@ constexpr std::uint32_t kVersion = 1;
 constexpr double kMaxLogRatio = 30.0;
 constexpr double kHalfLog2Pi = 0.91893853320467274178;  // ½ log 2π
 
-template <class F>
-void Prefixed(const std::string& prefix, F&& validate) {
-  try {
-    validate();
-  } catch (const InvalidArgument& e) {
-    throw InvalidArgument(prefix + "." + e.what());
-  }
-}
-
 int RequireDim(int n, std::string_view field) {
   if (n < 1) ThrowInvalid(field, fmt::format("must be >= 1 (got {})", n));
   return n;
@@ -186,8 +177,8 @@ void MnemoPiOptions::Validate(std::string_view field) const {
   if (memory.eviction != Eviction::kFifo && memory.eviction != Eviction::kReservoir)
     ThrowInvalid(f + ".memory.eviction",
                  fmt::format("is not an Eviction (got {})", static_cast<int>(memory.eviction)));
-  Prefixed(f + ".retrieval.similarity", [&] { retrieval.similarity.Validate(); });
-  Prefixed(f + ".retrieval", [&] { retrieval.Validate(); });
+  WithFieldPrefix(f + ".retrieval.similarity", [&] { retrieval.similarity.Validate(); });
+  WithFieldPrefix(f + ".retrieval", [&] { retrieval.Validate(); });
   if (history != HistoryForm::kBarycenter && history != HistoryForm::kMixture)
     ThrowInvalid(f + ".history",
                  fmt::format("is not a HistoryForm (got {})", static_cast<int>(history)));
@@ -208,7 +199,7 @@ void MnemoPiOptions::Validate(std::string_view field) const {
   if (!(std::isfinite(penalty_coef) && penalty_coef > 0.0))
     ThrowInvalid(f + ".penalty_coef",
                  fmt::format("must be finite and > 0 (got {})", FormatNumber(penalty_coef)));
-  Prefixed(f + ".sinkhorn", [&] { sinkhorn.Validate(); });
+  WithFieldPrefix(f + ".sinkhorn", [&] { sinkhorn.Validate(); });
   sample_fusion.Validate(f + ".sample_fusion");
 }
 
@@ -569,7 +560,7 @@ void MnemoPi::Load(std::istream& in) {
   r.ExpectU32(static_cast<std::uint32_t>(options_.form), "mnemo_pi.form", "anchor");
   r.ExpectU32(static_cast<std::uint32_t>(options_.history), "mnemo_pi.history", "anchor");
   batched::DistributionMemory memory = memory_;
-  Prefixed("mnemo_pi", [&] { memory.Load(in); });
+  WithFieldPrefix("mnemo_pi", [&] { memory.Load(in); });
   Rng rng;
   rng.Restore(ReadBytes(in, "mnemo_pi.fusion_rng"), "mnemo_pi.fusion_rng");
   const std::int64_t iteration = r.I64("mnemo_pi.iteration");

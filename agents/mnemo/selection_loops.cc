@@ -3,14 +3,7 @@
 #include <algorithm>
 #include <cstdint>
 
-// As agents/nn/elementwise.cc: one clone per ISA level where GCC's ifunc dispatch is available and
-// the sanitizers are off (agents/CMakeLists.txt), else the plain loop.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && \
-    !defined(MNEMO_NO_ISA_CLONES)
-#define MNEMO_ISA_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define MNEMO_ISA_CLONES
-#endif
+#include "agents/nn/isa_clones.h"
 
 namespace mnemo::batched::selection {
 

@@ -4,14 +4,7 @@
 #include <cmath>
 #include <cstdint>
 
-// One clone per ISA level, dispatched by an ifunc resolver at load time (GCC on x86-64 with
-// glibc); elsewhere, and in the sanitizer builds (agents/CMakeLists.txt), the plain loop.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && \
-    !defined(MNEMO_NO_ISA_CLONES)
-#define MNEMO_ISA_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define MNEMO_ISA_CLONES
-#endif
+#include "agents/nn/isa_clones.h"
 
 namespace mnemo::nn::elementwise {
 

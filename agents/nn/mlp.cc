@@ -23,6 +23,14 @@ ConstMatrixMap ConstColumns(const Eigen::VectorXf& storage, Index rows, Index be
 
 }  // namespace
 
+void RequireHiddenSizes(const std::vector<int>& hidden, const std::string& field) {
+  if (hidden.empty()) ThrowInvalid(field, "needs at least one hidden layer (got none)");
+  for (std::size_t l = 0; l < hidden.size(); ++l)
+    if (hidden[l] < 1)
+      ThrowInvalid(field + "[" + std::to_string(l) + "]",
+                   "must be >= 1 (got " + std::to_string(hidden[l]) + ")");
+}
+
 void MlpOptions::Validate(std::string_view field) const {
   const std::string f(field);
   if (input_dim < 1)

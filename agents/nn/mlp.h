@@ -19,6 +19,7 @@
 
 #include <Eigen/Core>
 #include <iosfwd>
+#include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
@@ -41,6 +42,10 @@ struct MlpOptions {
   // Throws InvalidArgument("<field>.<member>: …") naming the value.
   void Validate(std::string_view field = "mlp") const;
 };
+
+// Throws InvalidArgument("<field>: …") unless `hidden` names at least one hidden layer, each of
+// width >= 1 (the agents' options: an actor or critic needs a hidden layer).
+void RequireHiddenSizes(const std::vector<int>& hidden, const std::string& field);
 
 // How Backward treats dL/dθ.
 enum class ParamGrad {

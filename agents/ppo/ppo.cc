@@ -19,14 +19,6 @@ namespace {
 constexpr char kMagic[] = "MNEMO-PO";
 constexpr std::uint32_t kVersion = 1;
 
-void RequireHidden(const std::vector<int>& hidden, const std::string& field) {
-  if (hidden.empty()) ThrowInvalid(field, "needs at least one hidden layer (got none)");
-  for (std::size_t l = 0; l < hidden.size(); ++l)
-    if (hidden[l] < 1)
-      ThrowInvalid(field + "[" + std::to_string(l) + "]",
-                   "must be >= 1 (got " + std::to_string(hidden[l]) + ")");
-}
-
 void RequireAtLeast(std::int64_t v, std::int64_t lo, const std::string& field) {
   if (v < lo)
     ThrowInvalid(field, "must be >= " + std::to_string(lo) + " (got " + std::to_string(v) + ")");
@@ -171,8 +163,8 @@ void PPOOptions::Validate(std::string_view field) const {
   RequireNonNegative(max_grad_norm, f + ".max_grad_norm");
   optimizer.Validate(f + ".optimizer");
   if (target_kl) RequirePositive(*target_kl, f + ".target_kl");
-  RequireHidden(actor_hidden, f + ".actor_hidden");
-  RequireHidden(critic_hidden, f + ".critic_hidden");
+  nn::RequireHiddenSizes(actor_hidden, f + ".actor_hidden");
+  nn::RequireHiddenSizes(critic_hidden, f + ".critic_hidden");
   if (mean_head == nn::OutputHead::kScaledTanh)
     ThrowInvalid(f + ".mean_head", "must be identity or tanh (got scaled_tanh)");
   RequirePositive(initial_std, f + ".initial_std");

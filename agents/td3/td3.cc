@@ -21,14 +21,6 @@ namespace {
 constexpr char kMagic[] = "MNEMO-T3";
 constexpr std::uint32_t kVersion = 1;
 
-void RequireHidden(const std::vector<int>& hidden, const std::string& field) {
-  if (hidden.empty()) ThrowInvalid(field, "needs at least one hidden layer (got none)");
-  for (std::size_t l = 0; l < hidden.size(); ++l)
-    if (hidden[l] < 1)
-      ThrowInvalid(field + "[" + std::to_string(l) + "]",
-                   "must be >= 1 (got " + std::to_string(hidden[l]) + ")");
-}
-
 void RequireBatchShape(const ReplayBatch& b, int obs, int act) {
   const Eigen::Index n = b.size();
   if (n < 1) ThrowInvalid("td3.batch", "is empty");
@@ -234,8 +226,8 @@ TD3Options TD3Options::RLtoolsPendulum() {
 
 void TD3Options::Validate(std::string_view field) const {
   const std::string f(field);
-  RequireHidden(actor_hidden, f + ".actor_hidden");
-  RequireHidden(critic_hidden, f + ".critic_hidden");
+  nn::RequireHiddenSizes(actor_hidden, f + ".actor_hidden");
+  nn::RequireHiddenSizes(critic_hidden, f + ".critic_hidden");
   actor_optimizer.Validate(f + ".actor_optimizer");
   critic_optimizer.Validate(f + ".critic_optimizer");
   RequireInRange(gamma, 0.0, 1.0, f + ".gamma");

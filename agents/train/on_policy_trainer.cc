@@ -289,30 +289,12 @@ TrainSummary RunOnPolicyTraining(const TrainConfig& config, const TrainRunOption
   std::vector<CopyState> copies(num_envs);
   Eigen::MatrixXf next_obs(obs_dim, num_envs);
 
-  std::optional<CheckpointDirectory::Loaded> loaded;
-  if (run.resume) {
-    std::vector<std::string> skipped;
-    loaded = checkpoints.Latest(&skipped);
-    if (run.progress)
-      for (const std::string& s : skipped) *run.progress << "mnemo train: skipping " << s << "\n";
-  } else if (run.force) {
-    std::error_code ec;
-    fs::remove_all(checkpoints.dir(), ec);
-  }
+  const std::optional<CheckpointDirectory::Loaded> loaded = StartingCheckpoint(run, checkpoints);
 
   vec.Reset();  // the VectorEnv's own bookkeeping; every copy is then reset by the loop
   if (loaded) {
     const Checkpoint& c = loaded->checkpoint;
-    if (const std::string now = ToYaml(config); c.Get("config") != now) {
-      std::istringstream was(c.Get("config")), is(now);
-      std::string a, b;
-      int line = 0;
-      while (std::getline(was, a) && std::getline(is, b) && a == b) ++line;
-      throw InvalidArgument(fmt::format(
-          "--resume: {} differs from the configuration {} was written with (resolved line {}: "
-          "'{}' then, '{}' now); start a new run instead",
-          (run.out_dir / kConfigFile).string(), loaded->entry.path.string(), line + 1, a, b));
-    }
+    RequireSameConfig(c, config, run, loaded->entry.path);
     state = LoopState::Decode(c.Get("loop"));
     c.LoadInto("ppo", ppo);
     if (mnemo) c.LoadInto("mnemo_pi", *mnemo);

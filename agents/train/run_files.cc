@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <ostream>
+#include <sstream>
 #include <stdexcept>
 
 #include "core/errors.h"
@@ -79,6 +81,37 @@ std::string FormatDuration(double seconds) {
   if (s >= 3600) return fmt::format("{}h{:02}m", s / 3600, (s / 60) % 60);
   if (s >= 60) return fmt::format("{}m{:02}s", s / 60, s % 60);
   return fmt::format("{}s", s);
+}
+
+std::optional<CheckpointDirectory::Loaded> StartingCheckpoint(
+    const TrainRunOptions& run, const CheckpointDirectory& checkpoints) {
+  std::optional<CheckpointDirectory::Loaded> loaded;
+  if (run.resume) {
+    std::vector<std::string> skipped;
+    loaded = checkpoints.Latest(&skipped);
+    if (run.progress)
+      for (const std::string& s : skipped) *run.progress << "mnemo train: skipping " << s << "\n";
+  } else if (run.force) {
+    std::error_code ec;
+    fs::remove_all(checkpoints.dir(), ec);
+  }
+  return loaded;
+}
+
+void RequireSameConfig(const Checkpoint& checkpoint,
+                       const TrainConfig& config,
+                       const TrainRunOptions& run,
+                       const fs::path& checkpoint_path) {
+  const std::string now = ToYaml(config);
+  if (checkpoint.Get("config") == now) return;
+  std::istringstream was(checkpoint.Get("config")), is(now);
+  std::string a, b;
+  int line = 0;
+  while (std::getline(was, a) && std::getline(is, b) && a == b) ++line;
+  throw InvalidArgument(fmt::format(
+      "--resume: {} differs from the configuration {} was written with (resolved line {}: "
+      "'{}' then, '{}' now); start a new run instead",
+      (run.out_dir / kConfigFile).string(), checkpoint_path.string(), line + 1, a, b));
 }
 
 CsvFile::CsvFile(const fs::path& path,

@@ -11,6 +11,10 @@
 #include <string>
 #include <vector>
 
+#include "agents/train/checkpoint.h"
+#include "agents/train/config.h"
+#include "agents/train/trainer.h"
+
 namespace mnemo::agents::run_files {
 
 inline constexpr const char* kConfigFile = "config.yaml";
@@ -43,6 +47,20 @@ std::string Join(const std::vector<std::string>& fields);
 double RecentReturn(const std::deque<double>& recent);
 // "1h02m", "3m05s", "7s"; "?" for a negative or non-finite time.
 std::string FormatDuration(double seconds);
+
+// Where a run starts: with run.resume the newest valid checkpoint (each invalid one is reported on
+// run.progress and skipped; nullopt if none), with run.force the old checkpoints are deleted, else
+// nothing.
+std::optional<CheckpointDirectory::Loaded> StartingCheckpoint(
+    const TrainRunOptions& run, const CheckpointDirectory& checkpoints);
+
+// A checkpoint continues the run it was written by: a configuration resolved since to other text
+// (a config.yaml edited by hand, whose keys the agent's own records would silently override, such
+// as a learning rate) is refused, naming the first line that differs.
+void RequireSameConfig(const Checkpoint& checkpoint,
+                       const TrainConfig& config,
+                       const TrainRunOptions& run,
+                       const std::filesystem::path& checkpoint_path);
 
 // An appending CSV file whose length is known at every moment (for the checkpoint). With
 // `resume_at` it is truncated to that length (the rows a killed run wrote after its last

@@ -281,30 +281,10 @@ TrainSummary RunTraining(const TrainConfig& config, const TrainRunOptions& run) 
                                                       : std::numeric_limits<std::int64_t>::max();
   TrainSummary summary;
 
-  std::optional<CheckpointDirectory::Loaded> loaded;
-  if (run.resume) {
-    std::vector<std::string> skipped;
-    loaded = checkpoints.Latest(&skipped);
-    if (run.progress)
-      for (const std::string& s : skipped) *run.progress << "mnemo train: skipping " << s << "\n";
-  } else if (run.force) {
-    std::error_code ec;
-    fs::remove_all(checkpoints.dir(), ec);
-  }
+  const std::optional<CheckpointDirectory::Loaded> loaded = StartingCheckpoint(run, checkpoints);
   if (loaded) {
     const Checkpoint& c = loaded->checkpoint;
-    // The checkpoint continues the run it was written by: a config.yaml edited since (a key the
-    // agent's own records would silently override, such as a learning rate) is refused.
-    if (const std::string now = ToYaml(config); c.Get("config") != now) {
-      std::istringstream was(c.Get("config")), is(now);
-      std::string a, b;
-      int line = 0;
-      while (std::getline(was, a) && std::getline(is, b) && a == b) ++line;
-      throw InvalidArgument(fmt::format(
-          "--resume: {} differs from the configuration {} was written with (resolved line {}: "
-          "'{}' then, '{}' now); start a new run instead",
-          (run.out_dir / kConfigFile).string(), loaded->entry.path.string(), line + 1, a, b));
-    }
+    RequireSameConfig(c, config, run, loaded->entry.path);
     state = LoopState::Decode(c.Get("loop"));
     c.LoadInto("agent", *agent);
     if (c.Has("replay"))
