@@ -12,10 +12,11 @@ foreach(_src IN LISTS _benches)
   endif()
 endforeach()
 # mnemo_bench is the one executable of the agents' benchmarks: the Mnemo operators, the TD3 update
-# and the PPO minibatch step (td3_bench.cc, ppo_bench.cc, also built alone for the PyTorch
-# comparison scripts).
+# the PPO minibatch step and Mnemo-π's share of a PPO iteration (td3_bench.cc, ppo_bench.cc,
+# ppo_iteration_bench.cc, also built alone; the first two for the PyTorch comparison scripts).
 target_sources(mnemo_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/td3_bench.cc
-                                   ${CMAKE_CURRENT_SOURCE_DIR}/ppo_bench.cc)
+                                   ${CMAKE_CURRENT_SOURCE_DIR}/ppo_bench.cc
+                                   ${CMAKE_CURRENT_SOURCE_DIR}/ppo_iteration_bench.cc)
 
 # Optional: nn_bench with Eigen's products handed to OpenBLAS (EIGEN_USE_BLAS), to compare Eigen's
 # own GEMM with OpenBLAS's at the TD3 update's shapes. Needs libopenblas (Debian libopenblas-dev);

@@ -388,13 +388,12 @@ void RetrieveBatch(const GradientMemory& memory,
         float* pool = ws.chunk_max.data();
         selection::GroupMaxima(ws.lo.data(), static_cast<std::size_t>(mi),
                                static_cast<std::size_t>(chunks), pool);
-        std::nth_element(pool, pool + (ki - 1), pool + chunks, std::greater<float>());
-        const float lower = pool[ki - 1];  // L′
+        const float lower = selection::KthLargest(pool, static_cast<std::size_t>(chunks), k);  // L′
         // The lo ≥ L′, at least k of them.
         const auto pooled = static_cast<Index>(
             selection::CollectAtLeast(ws.lo.data(), static_cast<std::size_t>(mi), lower, pool));
-        std::nth_element(pool, pool + (ki - 1), pool + pooled, std::greater<float>());
-        const float threshold = pool[ki - 1];  // L: k items have κ ≥ lo ≥ L
+        // L: k items have κ ≥ lo ≥ L
+        const float threshold = selection::KthLargest(pool, static_cast<std::size_t>(pooled), k);
         const std::size_t hits = selection::CollectIndicesAtLeast(
             ws.hi.data(), static_cast<std::size_t>(mi), threshold, ws.hits.data());
         for (std::size_t h = 0; h < hits; ++h) {

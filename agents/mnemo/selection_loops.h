@@ -28,11 +28,29 @@ void EuclideanIntervals(const float* s,
 void GroupMaxima(const float* x, std::size_t n, std::size_t groups, float* out);
 
 // Appends every x_i >= threshold (in index order) to out, resp. its index i; returns how many.
-// Blocks of 16 without one are skipped after one vectorised test.
+// out must hold n entries (entries past the returned count may be overwritten). With AVX-512 a
+// block of 16 is one compare and one compress-store; otherwise blocks without a hit are skipped
+// after one vectorised test and the others are collected without branches.
 std::size_t CollectAtLeast(const float* x, std::size_t n, float threshold, float* out);
 std::size_t CollectIndicesAtLeast(const float* x,
                                   std::size_t n,
                                   float threshold,
                                   std::uint32_t* out);
+
+// The collectors' portable path (what CollectAtLeast / CollectIndicesAtLeast run without
+// AVX-512), callable on any CPU so that tests compare both paths.
+std::size_t CollectAtLeastPortable(const float* x, std::size_t n, float threshold, float* out);
+std::size_t CollectIndicesAtLeastPortable(const float* x,
+                                          std::size_t n,
+                                          float threshold,
+                                          std::uint32_t* out);
+
+// The k-th largest of x[0, n) (1 <= k <= n; ties counted with their multiplicity, as
+// std::nth_element with std::greater would place it); x may be permuted. Up to kRankCountMax
+// values by counting ranks (#{x_j > x_i} < k <= #{x_j >= x_i}, vectorised comparisons without
+// branches: the selection in phase 1 runs over a few dozen values per query, where introselect's
+// unpredictable branches cost more than n² comparisons); above that std::nth_element.
+float KthLargest(float* x, std::size_t n, std::size_t k);
+inline constexpr std::size_t kRankCountMax = 256;
 
 }  // namespace mnemo::batched::selection
