@@ -52,6 +52,7 @@ VectorEnv::VectorEnv(int num_envs, const Factory& factory, const VectorEnvOption
                                      envs_[0]->action_space().ToString());
     envs_.push_back(std::move(env));
   }
+  claimed_ = std::make_unique<std::atomic<bool>[]>(static_cast<std::size_t>(num_envs));
   const int hardware = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   num_threads_ = std::min(num_envs, options.num_threads == 0 ? hardware : options.num_threads);
   workers_.reserve(num_threads_ - 1);
@@ -84,19 +85,30 @@ Env& VectorEnv::env(int index) {
   return *envs_[index];
 }
 
-// Runs the task on copies thread, thread + T, thread + 2T, … (T = num_threads_): a copy stays on
-// one thread, so its simulator state stays in that core's cache (handing copies out dynamically
-// moved them between cores every step: ~15% of a HalfCheetah step on two threads). Every
-// exception is kept in its copy's slot, so a task never leaves this loop early and every started
-// generation completes.
+// Runs the task on the copies of this thread's share, thread, thread + T, thread + 2T, … (T =
+// num_threads_), in that order, then on the copies of the other shares that nobody has taken yet,
+// from the back of each share. A copy mostly stays on its thread, so its simulator state stays
+// in that core's cache (handing every copy out dynamically moved them between cores each step:
+// ~15% of a HalfCheetah step on two threads); taking what is left keeps both threads busy when
+// one runs slower (on this VM one of the two virtual cores at times runs ~1/3 slower while both
+// are busy). Each copy is claimed once per step (claimed_), so it runs exactly once, and which
+// thread runs it does not change its result. Every exception is kept in its copy's slot, so a
+// task never leaves this loop early and every started generation completes.
 void VectorEnv::Drain(int thread) {
   const int n = num_envs();
-  for (int i = thread; i < n; i += num_threads_) {
+  auto run = [&](int i) {
+    if (claimed_[i].exchange(true, std::memory_order_acq_rel)) return;  // taken already
     try {
       (*task_)(i);
     } catch (...) {
       (*errors_)[i] = std::current_exception();
     }
+  };
+  for (int i = thread; i < n; i += num_threads_) run(i);
+  for (int k = 1; k < num_threads_; ++k) {
+    const int other = (thread + k) % num_threads_;
+    const int last = other + (n - 1 - other) / num_threads_ * num_threads_;  // its share's end
+    for (int i = last; i >= 0; i -= num_threads_) run(i);
   }
 }
 
@@ -126,6 +138,7 @@ std::vector<std::exception_ptr> VectorEnv::RunOnPool(const std::function<void(in
   std::vector<std::exception_ptr> errors(envs_.size());
   task_ = &task;
   errors_ = &errors;
+  for (int i = 0; i < num_envs(); ++i) claimed_[i].store(false, std::memory_order_relaxed);
   busy_workers_.store(static_cast<int>(workers_.size()), std::memory_order_relaxed);
   {
     std::lock_guard<std::mutex> lock(mutex_);  // a worker about to sleep sees it or is notified

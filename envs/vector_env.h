@@ -99,12 +99,14 @@ class VectorEnv {
   bool needs_reset_ = true;
 
   // The pool: workers wait for a new generation (spinning briefly, then on work_ready_), run their
-  // fixed share of the copies, and the last one to finish wakes the caller (work_done_).
+  // own share of the copies, then take what is left of the others' shares (claimed_), and the
+  // last one to finish wakes the caller (work_done_).
   std::vector<std::thread> workers_;
   std::mutex mutex_;
   std::condition_variable work_ready_, work_done_;
   const std::function<void(int)>* task_ = nullptr;
   std::vector<std::exception_ptr>* errors_ = nullptr;
+  std::unique_ptr<std::atomic<bool>[]> claimed_;  // per copy: a thread has taken it this step
   std::atomic<int> busy_workers_{0};
   std::atomic<std::uint64_t> generation_{0};
   std::atomic<bool> stopping_{false};
