@@ -87,8 +87,8 @@ void Rollout(PPO& ppo, mnemo::envs::Env& env, std::uint64_t seed, Rng& rng, Roll
 
 void BM_PPOIterationMnemoPi(benchmark::State& state) {
   const auto m = static_cast<std::size_t>(state.range(0));
-  auto norm = std::make_unique<mnemo::envs::NormalizeObservation>(
-      mnemo::envs::Make("HalfCheetah-v4"));
+  auto norm =
+      std::make_unique<mnemo::envs::NormalizeObservation>(mnemo::envs::Make("HalfCheetah-v4"));
   mnemo::envs::NormalizeObservation& env = *norm;
   const int obs_dim = env.observation_space().dim(), act = env.action_space().dim();
   PPOOptions o = PPOOptions::CleanRLContinuous();

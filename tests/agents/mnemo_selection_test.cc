@@ -59,10 +59,10 @@ TEST(Selection, CollectorsKeepExactlyTheValuesAtLeastTheThresholdInOrder) {
         EXPECT_EQ(std::vector<float>(values.begin(), values.begin() + nv), want_values);
         EXPECT_EQ(std::vector<float>(portable_values.begin(), portable_values.begin() + pv),
                   want_values);
-        EXPECT_EQ(std::vector<std::uint32_t>(indices.begin(), indices.begin() + ni),
-                  want_indices);
-        EXPECT_EQ(std::vector<std::uint32_t>(portable_indices.begin(), portable_indices.begin() + pi),
-                  want_indices);
+        EXPECT_EQ(std::vector<std::uint32_t>(indices.begin(), indices.begin() + ni), want_indices);
+        EXPECT_EQ(
+            std::vector<std::uint32_t>(portable_indices.begin(), portable_indices.begin() + pi),
+            want_indices);
       }
     }
   }
