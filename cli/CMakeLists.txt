@@ -8,12 +8,12 @@ target_include_directories(mnemo_cli_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mnemo_cli_common PUBLIC mnemo::core PRIVATE fmt::fmt CLI11::CLI11)
 
 # The oracle's request handling is a library of its own (mnemo_oracle) so that tests can drive it
-# line by line without a process.
+# line by line without a process. agents/ gives it the batched float32 kernels of `--backend fast`.
 file(GLOB _mnemo_oracle_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/oracle/*.cc)
 add_library(mnemo_oracle STATIC ${_mnemo_oracle_sources})
 target_include_directories(mnemo_oracle PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mnemo_oracle PUBLIC mnemo::reference nlohmann_json::nlohmann_json
-                      PRIVATE mnemo_cli_common fmt::fmt CLI11::CLI11)
+                      PRIVATE mnemo::agents mnemo_cli_common fmt::fmt CLI11::CLI11)
 # Reported by `mnemo --version` and by the oracle's `ops` op.
 target_compile_definitions(mnemo_oracle PRIVATE MNEMO_VERSION="${PROJECT_VERSION}")
 

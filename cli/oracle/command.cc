@@ -13,6 +13,8 @@
 
 #include "cli/common/args.h"
 #include "cli/common/output_file.h"
+#include "cli/oracle/conform.h"
+#include "cli/oracle/golden.h"
 #include "cli/oracle/ops.h"
 #include "cli/oracle/oracle.h"
 
@@ -20,8 +22,9 @@ namespace mnemo::oracle {
 namespace {
 
 struct OracleArgs {
-  std::string input = "-";   // "-" is stdin
-  std::string output = "-";  // "-" is stdout
+  std::string input = "-";            // "-" is stdin
+  std::string output = "-";           // "-" is stdout
+  std::string backend = "reference";  // or "fast"
 };
 
 [[noreturn]] void Fail(const std::string& problem, int exit_code) {
@@ -63,7 +66,8 @@ void Run(const OracleArgs& args) {
   }
   std::istream& in = args.input == "-" ? std::cin : input_file;
   // Requests that fail are answered ok:false; the exit code stays 0. A lost answer is an error.
-  const bool written = RunOracle(in, output->stream());
+  const Backend backend = args.backend == "fast" ? Backend::kFast : Backend::kReference;
+  const bool written = RunOracle(in, output->stream(), backend);
   try {
     output->Commit();
   } catch (const cli::FileError& e) {
@@ -108,8 +112,22 @@ void AddOracleCommand(CLI::App& app) {
                    "of input (symlinks written through); a device or FIFO is written line by line")
       ->capture_default_str()
       ->check(cli::NonEmptyPath());
+  oracle
+      ->add_option("--backend", args->backend,
+                   "reference: the reference operators (double; the contract's numbers); fast: "
+                   "the agents' batched float32 kernels, for the ops they implement (the `ops` "
+                   "request lists them)")
+      ->check(CLI::IsMember({"reference", "fast"}))
+      ->capture_default_str();
   oracle->footer(OpTable());
-  oracle->callback([args] { Run(*args); });
+  AddGoldenCommand(*oracle);
+  AddConformCommand(*oracle);
+  // `mnemo oracle golden|conform ...` run their own callbacks; the oracle answers requests only
+  // when called without one.
+  oracle->callback([args, oracle] {
+    if (!oracle->get_subcommands().empty()) return;
+    Run(*args);
+  });
 }
 
 }  // namespace mnemo::oracle

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "cli/oracle/fast_ops.h"
 #include "cli/oracle/oracle.h"
 #include "core/errors.h"
 #include "reference/adaptive_gate.h"
@@ -404,15 +405,27 @@ std::span<const Op> Ops() {
   return kOps;
 }
 
+std::span<const Op> Ops(Backend backend) {
+  return backend == Backend::kFast ? FastOps() : Ops();
+}
+
 const Op* FindOp(std::string_view name) {
-  for (const Op& op : kOps)
+  return FindOp(name, Backend::kReference);
+}
+
+const Op* FindOp(std::string_view name, Backend backend) {
+  for (const Op& op : Ops(backend))
     if (op.name == name) return &op;
   return nullptr;
 }
 
 std::string OpNames() {
+  return OpNames(Backend::kReference);
+}
+
+std::string OpNames(Backend backend) {
   std::string names;
-  for (const Op& op : kOps) {
+  for (const Op& op : Ops(backend)) {
     if (!names.empty()) names += ", ";
     names += op.name;
   }

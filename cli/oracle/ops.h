@@ -22,13 +22,23 @@ struct Op {
   Handler handler;
 };
 
-// Every op, in the order of docs/oracle.md.
+// Which implementation answers the requests: the reference operators of reference/ (double, the
+// contract's numbers; the default), or the project's batched float32 kernels of agents/mnemo
+// (`mnemo oracle --backend fast`, cli/oracle/fast_ops.h), which implement a subset of the ops at
+// float tolerances and say which in their `ops` answer.
+enum class Backend { kReference, kFast };
+
+// Every op of the reference backend, in the order of docs/oracle.md.
 std::span<const Op> Ops();
+// The table of `backend` (the fast one: FastOps()).
+std::span<const Op> Ops(Backend backend);
 
-// The op named `name`, or nullptr.
+// The op named `name` (of the reference backend, or of `backend`), or nullptr.
 const Op* FindOp(std::string_view name);
+const Op* FindOp(std::string_view name, Backend backend);
 
-// "similarity, retrieve, ..." (for the unknown-op error).
+// "similarity, retrieve, ..." (for the unknown-op error), of the reference backend or `backend`.
 std::string OpNames();
+std::string OpNames(Backend backend);
 
 }  // namespace mnemo::oracle

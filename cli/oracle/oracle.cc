@@ -83,7 +83,7 @@ std::string_view MnemoVersion() {
   return MNEMO_VERSION;
 }
 
-std::string HandleLine(std::string_view line) {
+std::string HandleLine(std::string_view line, Backend backend) {
   Json id = nullptr;  // answered when the line has no usable id
   try {
     if (NestingDepth(line) > kMaxNesting)
@@ -113,9 +113,10 @@ std::string HandleLine(std::string_view line) {
     }
 
     const std::string name = ReadString(request, "op");
-    const Op* op = FindOp(name);
+    const Op* op = FindOp(name, backend);
     if (op == nullptr)
-      ThrowInvalid("op", fmt::format("unknown op {}; valid ops: {}", QuoteString(name), OpNames()));
+      ThrowInvalid(
+          "op", fmt::format("unknown op {}; valid ops: {}", QuoteString(name), OpNames(backend)));
 
     Json response = Json::object();
     response["id"] = id;
@@ -135,13 +136,13 @@ std::string HandleLine(std::string_view line) {
   }
 }
 
-bool RunOracle(std::istream& in, std::ostream& out) {
+bool RunOracle(std::istream& in, std::ostream& out, Backend backend) {
   std::string line;
   while (std::getline(in, line)) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (IsBlank(line)) continue;
     // Flushed per line so that a client can write a request and wait for its answer.
-    out << HandleLine(line) << '\n' << std::flush;
+    out << HandleLine(line, backend) << '\n' << std::flush;
     if (!out) return false;  // an answer was lost (full disk, closed pipe): stop here
   }
   return true;

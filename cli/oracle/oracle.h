@@ -12,6 +12,8 @@
 #include <string>
 #include <string_view>
 
+#include "cli/oracle/ops.h"
+
 namespace mnemo::oracle {
 
 // The version of the request/response contract (docs/oracle.md, "Versioning"): the major number
@@ -21,12 +23,13 @@ inline constexpr std::string_view kProtocolVersion = "1.1";
 // The project's version (CMake's PROJECT_VERSION).
 std::string_view MnemoVersion();
 
-// The response to one request line, without the trailing newline. Never throws.
-std::string HandleLine(std::string_view line);
+// The response to one request line, without the trailing newline, by `backend`'s op table.
+// Never throws.
+std::string HandleLine(std::string_view line, Backend backend = Backend::kReference);
 
 // Answers every non-blank line of `in` on `out`, flushing after each answer, until end of input.
 // A trailing '\r' is dropped from each line (CRLF input). Returns false, at once, when an answer
 // could not be written (`out` failed); true at the end of input.
-bool RunOracle(std::istream& in, std::ostream& out);
+bool RunOracle(std::istream& in, std::ostream& out, Backend backend = Backend::kReference);
 
 }  // namespace mnemo::oracle
