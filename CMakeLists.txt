@@ -32,6 +32,10 @@ add_subdirectory(theory)
 add_subdirectory(envs)
 add_subdirectory(agents)
 add_subdirectory(cli)
+# The Python module over the oracle's ops (pybind11, built when Python and pybind11 are found).
+add_subdirectory(python)
+# The oracle's libFuzzer target (a clang build, scripts/fuzz.sh) and its corpus replay.
+add_subdirectory(fuzz)
 
 if(MNEMO_BUILD_TESTS)
   add_subdirectory(tests)

@@ -84,3 +84,8 @@ foreach(_gemm_path eigen avx2 avx512)
     PROPERTIES LABELS agents TIMEOUT 300 ENVIRONMENT "MNEMO_GEMM=${_gemm_path}"
     SKIP_REGULAR_EXPRESSION "MNEMO_GEMM: this CPU")
 endforeach()
+# Outside GoogleTest: the Python module's unittest suites, the installed package's consumer and the
+# audit's standalone witness scripts.
+add_subdirectory(python)
+add_subdirectory(install)
+add_subdirectory(witnesses)

@@ -1,0 +1,1 @@
+# libFuzzer targets and the corpus replay. (Being written.)

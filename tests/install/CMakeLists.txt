@@ -1,0 +1,1 @@
+# The install / find_package consumer test. (Being written.)

@@ -1,0 +1,1 @@
+# Python unittest suites run from ctest. (Being written.)
