@@ -31,4 +31,23 @@ std::span<const Op> FastOps() {
   return kFastOps;
 }
 
+std::span<const Op> Ops(Backend backend) {
+  return backend == Backend::kFast ? FastOps() : Ops();
+}
+
+const Op* FindOp(std::string_view name, Backend backend) {
+  for (const Op& op : Ops(backend))
+    if (op.name == name) return &op;
+  return nullptr;
+}
+
+std::string OpNames(Backend backend) {
+  std::string names;
+  for (const Op& op : Ops(backend)) {
+    if (!names.empty()) names += ", ";
+    names += op.name;
+  }
+  return names;
+}
+
 }  // namespace mnemo::oracle

@@ -405,27 +405,15 @@ std::span<const Op> Ops() {
   return kOps;
 }
 
-std::span<const Op> Ops(Backend backend) {
-  return backend == Backend::kFast ? FastOps() : Ops();
-}
-
 const Op* FindOp(std::string_view name) {
-  return FindOp(name, Backend::kReference);
-}
-
-const Op* FindOp(std::string_view name, Backend backend) {
-  for (const Op& op : Ops(backend))
+  for (const Op& op : kOps)
     if (op.name == name) return &op;
   return nullptr;
 }
 
 std::string OpNames() {
-  return OpNames(Backend::kReference);
-}
-
-std::string OpNames(Backend backend) {
   std::string names;
-  for (const Op& op : Ops(backend)) {
+  for (const Op& op : kOps) {
     if (!names.empty()) names += ", ";
     names += op.name;
   }

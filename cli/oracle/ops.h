@@ -30,7 +30,8 @@ enum class Backend { kReference, kFast };
 
 // Every op of the reference backend, in the order of docs/oracle.md.
 std::span<const Op> Ops();
-// The table of `backend` (the fast one: FastOps()).
+// The table of `backend` (the fast one: FastOps()). Defined in fast_ops.cc, so that a program that
+// uses the reference table only (the Python module) does not link the agents' kernels.
 std::span<const Op> Ops(Backend backend);
 
 // The op named `name` (of the reference backend, or of `backend`), or nullptr.
