@@ -9,10 +9,10 @@
 // difference is Mnemo-π's own work — the actor's pass over the rollout, retrieval of all 2048
 // states against the full memory, the alignment and the ratio's denominators, Apply in every
 // minibatch, Store — and not a different trajectory's MuJoCo cost (which a comparison of two
-// training runs also measures: the README gives both). The memory is full (M = 10³, 10⁴, 10⁵)
-// of the snapshot policy's states from other episodes (env seeds 1000 + i).
-// Counters: `ppo_ms`, `mnemo_ms` = wall time of one iteration; `ppo_step_us`, `mnemo_step_us` =
-// per environment step; `overhead` = mnemo_ms / ppo_ms − 1, and `overhead_cpu` the same in this
+// training runs also measures: the README gives both). The memory is full (M = 1024 — the default
+// —, 10⁴, 10⁵) of the snapshot policy's states from other episodes (env seeds 1000 + i). Counters:
+// `ppo_ms`, `mnemo_ms` = wall time of one iteration; `ppo_step_us`, `mnemo_step_us` = per
+// environment step; `overhead` = mnemo_ms / ppo_ms − 1, and `overhead_cpu` the same in this
 // thread's CPU time (robust when other jobs share the cores); `prepare_ms` = MnemoPi::
 // PrepareRollout (π_θold over the rollout, retrieval, alignment, ℓ_j), `store_ms` = Store,
 // `ppo_update_ms` / `mnemo_update_ms` = PPO::Update without / with the anchor; `mem` = |H| at
@@ -188,7 +188,7 @@ void BM_PPOIterationMnemoPi(benchmark::State& state) {
 BENCHMARK(BM_PPOIterationMnemoPi)
     ->Name("PPOIterationMnemoPi")
     ->ArgName("M")
-    ->Arg(1000)
+    ->Arg(1024)  // MnemoPiOptions::Default()'s M
     ->Arg(10000)
     ->Arg(100000)
     ->Unit(benchmark::kMillisecond);

@@ -86,18 +86,23 @@ struct PairStats {
   double w2_squared = 0.0, kl_anchor_old = 0.0, kl_old_anchor = 0.0, entropy = 0.0;
 };
 
+// log_sigma and log_s are log σ and log s in double (ℓ_j needed log s already, and σ is the same
+// for every state), so that the diagnostics take no logarithm per state of their own.
 PairStats GaussianPair(const Eigen::Ref<const Eigen::VectorXf>& mu,
                        const Eigen::Ref<const Eigen::VectorXf>& sigma,
+                       const Eigen::Ref<const Eigen::VectorXd>& log_sigma,
                        const Eigen::Ref<const Eigen::VectorXf>& m,
-                       const Eigen::Ref<const Eigen::VectorXf>& s) {
+                       const Eigen::Ref<const Eigen::VectorXf>& s,
+                       const Eigen::Ref<const Eigen::VectorXd>& log_s) {
   PairStats p;
   for (Index k = 0; k < mu.size(); ++k) {
     const double a = mu(k), sa = sigma(k), b = m(k), sb = s(k);
     const double dm = a - b, ds = sa - sb;
+    const double log_ratio = log_sigma(k) - log_s(k);  // log(σ / s)
     p.w2_squared += dm * dm + ds * ds;
-    p.kl_anchor_old += std::log(sa / sb) + (sb * sb + dm * dm) / (2.0 * sa * sa) - 0.5;
-    p.kl_old_anchor += std::log(sb / sa) + (sa * sa + dm * dm) / (2.0 * sb * sb) - 0.5;
-    p.entropy += 0.5 + kHalfLog2Pi + std::log(sb);
+    p.kl_anchor_old += log_ratio + (sb * sb + dm * dm) / (2.0 * sa * sa) - 0.5;
+    p.kl_old_anchor += -log_ratio + (sa * sa + dm * dm) / (2.0 * sb * sb) - 0.5;
+    p.entropy += 0.5 + kHalfLog2Pi + log_s(k);
   }
   return p;
 }
@@ -355,6 +360,7 @@ void MnemoPi::PrepareAnchors(const RolloutBuffer& buffer) {
     // ℓ_j = log π^align(a_j|s_j) (or π^fuse), in double; log σ^align / log p^align for the
     // penalty.
     align_log_.resize(action_dim_, tn);
+    if (gaussian) anchor_log_std_.resize(action_dim_, tn);
     for (Index j = 0; j < tn; ++j) {
       double l = 0.0;
       if (gaussian) {
@@ -363,6 +369,7 @@ void MnemoPi::PrepareAnchors(const RolloutBuffer& buffer) {
           const double z = (static_cast<double>(acts(k, j)) - align_.mean(k, j)) / s;
           const double log_s = std::log(s);
           align_log_(k, j) = static_cast<float>(log_s);
+          anchor_log_std_(k, j) = log_s;
           l += -0.5 * z * z - log_s - kHalfLog2Pi;
         }
       } else {
@@ -392,10 +399,18 @@ void MnemoPi::PrepareAnchors(const RolloutBuffer& buffer) {
   const Eigen::MatrixXf& ap =
       options_.form == MnemoPiForm::kLiteralEq17 ? history_.probs : align_.probs;
   double w2 = 0.0, kl_ao = 0.0, kl_oa = 0.0, h = 0.0, offset = 0.0, dist = 0.0, nearest = 0.0;
+  // log s of the anchor: filled with ℓ_j above for the alignment forms, computed here for eq. 17's
+  // π_hist; log σ_θold once (σ is the same at every state).
+  Eigen::VectorXd log_sigma;
+  if (gaussian) {
+    if (options_.form == MnemoPiForm::kLiteralEq17)
+      anchor_log_std_ = history_.std.cast<double>().array().log().matrix();
+    log_sigma = old_std_.col(0).cast<double>().array().log().matrix();
+  }
   for (Index j = 0; j < tn; ++j) {
-    const PairStats p = gaussian
-                            ? GaussianPair(old_mean_.col(j), old_std_.col(j), am.col(j), as.col(j))
-                            : CategoricalPair(old_probs_.col(j), ap.col(j));
+    const PairStats p = gaussian ? GaussianPair(old_mean_.col(j), old_std_.col(j), log_sigma,
+                                                am.col(j), as.col(j), anchor_log_std_.col(j))
+                                 : CategoricalPair(old_probs_.col(j), ap.col(j));
     w2 += std::sqrt(p.w2_squared);
     kl_ao += p.kl_anchor_old;
     kl_oa += p.kl_old_anchor;

@@ -195,7 +195,8 @@ class MnemoPi final : public PolicyAnchor {
   Eigen::MatrixXf old_probs_;        // categorical: n × TN
   Eigen::MatrixXf old_log_softmax_;  // categorical: n × TN
   Eigen::VectorXi action_index_;     // categorical actions as indices (literal eq. 17)
-  Eigen::MatrixXf align_log_;  // penalty: log σ^align (Gaussian) or log p^align (categorical)
+  Eigen::MatrixXf align_log_;       // penalty: log σ^align (Gaussian) or log p^align (categorical)
+  Eigen::MatrixXd anchor_log_std_;  // Gaussian: log s of the anchor in double (the diagnostics)
   Eigen::MatrixXf anchor_logp_;  // 1 × TN, ℓ_j (ratio forms) or log π_hist − log π_θold (eq. 17)
   Eigen::VectorXf hist_logp_;                         // scratch for HistoryLogDensityBatch
   Eigen::MatrixXf store_states_, store_a_, store_b_;  // Store's gathered columns
