@@ -126,62 +126,55 @@ void BM_PPOIterationMnemoPi(benchmark::State& state) {
     ppo.Load(a);
     anchor.Load(b);
   };
-  double plain_s = 0.0, mnemo_s = 0.0, plain_cpu = 0.0, mnemo_cpu = 0.0;
+  // One PPO iteration from the snapshot, with or without the anchor; adds its wall time (whole,
+  // PrepareRollout, Update, Store) and CPU time to `t`.
+  struct Times {
+    double wall = 0.0, cpu = 0.0, prepare = 0.0, update = 0.0, store = 0.0;
+  } plain, with_mnemo;
+  using Clock = std::chrono::steady_clock;
+  const auto seconds = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double>(b - a).count();
+  };
+  const auto iteration = [&](MnemoPi* mnemo, Times& t) {
+    state.PauseTiming();
+    restore();
+    state.ResumeTiming();
+    Rng rng(11);
+    const double c0 = ThreadCpuSecondsNow();
+    const auto t0 = Clock::now();
+    Rollout(ppo, env, 0, rng, buf);
+    const auto t1 = Clock::now();
+    if (mnemo != nullptr) mnemo->PrepareRollout(ppo, buf, 1);
+    const auto t2 = Clock::now();
+    ppo.Update(buf, rng, mnemo);
+    const auto t3 = Clock::now();
+    if (mnemo != nullptr) mnemo->Store();
+    const auto t4 = Clock::now();
+    t.cpu += ThreadCpuSecondsNow() - c0;
+    t.wall += seconds(t0, t4);
+    t.prepare += seconds(t1, t2);
+    t.update += seconds(t2, t3);
+    t.store += seconds(t3, t4);
+  };
   long pairs = 0;
-  double prep_s = 0.0, store_s = 0.0, plain_update_s = 0.0, mnemo_update_s = 0.0;
   for (auto _ : state) {
-    state.PauseTiming();
-    restore();
-    state.ResumeTiming();
-    {
-      Rng rng(11);
-      const double c0 = ThreadCpuSecondsNow();
-      const auto t0 = std::chrono::steady_clock::now();
-      Rollout(ppo, env, 0, rng, buf);
-      const auto u0 = std::chrono::steady_clock::now();
-      ppo.Update(buf, rng);
-      const auto t1 = std::chrono::steady_clock::now();
-      plain_cpu += ThreadCpuSecondsNow() - c0;
-      plain_s += std::chrono::duration<double>(t1 - t0).count();
-      plain_update_s += std::chrono::duration<double>(t1 - u0).count();
-    }
-    state.PauseTiming();
-    restore();
-    state.ResumeTiming();
-    {
-      Rng rng(11);
-      const double c0 = ThreadCpuSecondsNow();
-      const auto t0 = std::chrono::steady_clock::now();
-      Rollout(ppo, env, 0, rng, buf);
-      const auto p0 = std::chrono::steady_clock::now();
-      anchor.PrepareRollout(ppo, buf, 1);
-      const auto p1 = std::chrono::steady_clock::now();
-      ppo.Update(buf, rng, &anchor);
-      const auto p2 = std::chrono::steady_clock::now();
-      anchor.Store();
-      const auto p3 = std::chrono::steady_clock::now();
-      prep_s += std::chrono::duration<double>(p1 - p0).count();
-      store_s += std::chrono::duration<double>(p3 - p2).count();
-      mnemo_update_s += std::chrono::duration<double>(p2 - p1).count();
-      const auto t1 = std::chrono::steady_clock::now();
-      mnemo_cpu += ThreadCpuSecondsNow() - c0;
-      mnemo_s += std::chrono::duration<double>(t1 - t0).count();
-      benchmark::DoNotOptimize(anchor.last_stats().w2);
-      if (!anchor.last_stats().active) state.SkipWithError("Mnemo-π was not active");
-    }
+    iteration(nullptr, plain);
+    iteration(&anchor, with_mnemo);
+    benchmark::DoNotOptimize(anchor.last_stats().w2);
+    if (!anchor.last_stats().active) state.SkipWithError("Mnemo-π was not active");
     ++pairs;
   }
   const double n = static_cast<double>(pairs), steps = n * static_cast<double>(buf.size());
-  state.counters["ppo_ms"] = 1e3 * plain_s / n;
-  state.counters["mnemo_ms"] = 1e3 * mnemo_s / n;
-  state.counters["ppo_step_us"] = 1e6 * plain_s / steps;
-  state.counters["mnemo_step_us"] = 1e6 * mnemo_s / steps;
-  state.counters["overhead"] = mnemo_s / plain_s - 1.0;
-  state.counters["overhead_cpu"] = mnemo_cpu / plain_cpu - 1.0;
-  state.counters["prepare_ms"] = 1e3 * prep_s / n;
-  state.counters["store_ms"] = 1e3 * store_s / n;
-  state.counters["ppo_update_ms"] = 1e3 * plain_update_s / n;
-  state.counters["mnemo_update_ms"] = 1e3 * mnemo_update_s / n;
+  state.counters["ppo_ms"] = 1e3 * plain.wall / n;
+  state.counters["mnemo_ms"] = 1e3 * with_mnemo.wall / n;
+  state.counters["ppo_step_us"] = 1e6 * plain.wall / steps;
+  state.counters["mnemo_step_us"] = 1e6 * with_mnemo.wall / steps;
+  state.counters["overhead"] = with_mnemo.wall / plain.wall - 1.0;
+  state.counters["overhead_cpu"] = with_mnemo.cpu / plain.cpu - 1.0;
+  state.counters["prepare_ms"] = 1e3 * with_mnemo.prepare / n;
+  state.counters["store_ms"] = 1e3 * with_mnemo.store / n;
+  state.counters["ppo_update_ms"] = 1e3 * plain.update / n;
+  state.counters["mnemo_update_ms"] = 1e3 * with_mnemo.update / n;
   state.counters["w2"] = anchor.last_stats().w2;
   state.counters["mem"] = anchor.last_stats().memory_size;
 }
