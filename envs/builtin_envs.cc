@@ -18,6 +18,11 @@ void RegisterBuiltinEnvs() {
   RegisterReacher();
   RegisterSwimmer();
   RegisterWalker2d();
+  RegisterMinAtarBreakout();
+  RegisterMinAtarFreeway();
+  RegisterMinAtarAsterix();
+  RegisterMinAtarSpaceInvaders();
+  RegisterMinAtarSeaquest();
 }
 
 void RegisterBuiltinHeuristics() {

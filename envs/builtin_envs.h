@@ -49,6 +49,11 @@ void RegisterInvertedPendulum();
 void RegisterReacher();
 void RegisterSwimmer();
 void RegisterWalker2d();
+void RegisterMinAtarBreakout();
+void RegisterMinAtarFreeway();
+void RegisterMinAtarAsterix();
+void RegisterMinAtarSpaceInvaders();
+void RegisterMinAtarSeaquest();
 
 void RegisterBipedalWalkerHeuristics();
 void RegisterLunarLanderHeuristics();

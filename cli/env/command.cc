@@ -4,7 +4,10 @@
 #include <mujoco/mujoco.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <fstream>
 #include <iostream>
 #include <limits>
 #include <memory>
@@ -20,6 +23,7 @@
 #include "core/float32.h"
 #include "core/rng.h"
 #include "envs/heuristic.h"
+#include "envs/minatar/minatar_env.h"
 #include "envs/mujoco/mujoco_env.h"
 #include "envs/registry.h"
 #include "envs/wrappers/time_limit.h"
@@ -134,6 +138,11 @@ void Describe(const std::string& id, const std::vector<std::string>& option_word
     out["action_high"] = ToVector(act.high());
   }
   out["frame_skip"] = nullptr;
+  if (const auto* minatar = dynamic_cast<const envs::MinAtarEnv*>(&env->Unwrapped())) {
+    // The flat observation is the [y][x][channel] grid, channel fastest (envs/minatar/game.h).
+    out["observation_shape"] = {10, 10, minatar->num_channels()};
+    out["channels"] = minatar->channel_names();
+  }
   if (auto* mj = dynamic_cast<envs::MujocoEnv*>(&env->Unwrapped())) {
     const mjModel* m = mj->model();
     out["frame_skip"] = mj->frame_skip();
@@ -176,25 +185,95 @@ struct RolloutArgs {
   // The rollout's own bound on an episode's length, whatever the task's time limit (which
   // `-o max_episode_steps=0` removes): an episode that reaches it is cut ("max-steps").
   int max_steps = 10000;
+  // Replay these actions (one per line) in order, carrying on across episodes, instead of a policy.
+  std::string actions_path;
+  bool episodes_given = false;  // --episodes on the command line (with --actions: else unbounded)
 };
+
+// The actions of --actions FILE: one per line, an integer for a Discrete space, DIM
+// comma-separated numbers for a Box. A malformed line, or an action outside the space (a Box's
+// bounds included), is a usage error naming the line and its text.
+std::vector<Eigen::VectorXd> ReadActions(const std::string& path, const Space& space) {
+  std::ifstream in(path);
+  if (!in) Fail(fmt::format("--actions: cannot open '{}'", path), cli::kExitUsage);
+  std::vector<Eigen::VectorXd> actions;
+  int line_number = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++line_number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const auto bad = [&](const std::string& problem) {
+      Fail(fmt::format("--actions {} line {}: {} (got '{}')", path, line_number, problem, line),
+           cli::kExitUsage);
+    };
+    std::vector<double> values;
+    std::size_t start = 0;
+    while (true) {
+      const std::size_t comma = line.find(',', start);
+      const std::string word =
+          line.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+      std::size_t used = 0;
+      double v = 0.0;
+      try {
+        v = std::stod(word, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || word.find_first_not_of(" \t", used) != std::string::npos)
+        bad(fmt::format("'{}' is not a number", word));
+      if (!std::isfinite(v)) bad(fmt::format("'{}' is not finite", word));
+      values.push_back(v);
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+    if (static_cast<int>(values.size()) != space.dim())
+      bad(fmt::format("expected {} value(s), one per action coordinate, found {}", space.dim(),
+                      values.size()));
+    const Eigen::VectorXd a = Eigen::Map<const Eigen::VectorXd>(values.data(), space.dim());
+    if (space.is_discrete() && !space.Contains(a))
+      bad(fmt::format("expected an integer action in [0, {})", space.n()));
+    if (!space.is_discrete())
+      for (int i = 0; i < space.dim(); ++i)
+        if (a(i) < space.low()(i) || a(i) > space.high()(i))
+          bad(fmt::format("coordinate {} = {} is outside the action space {}", i,
+                          FormatNumber(a(i)), space.ToString()));
+    actions.push_back(a);
+  }
+  if (actions.empty()) Fail(fmt::format("--actions {}: no actions", path), cli::kExitUsage);
+  return actions;
+}
 
 void Rollout(const RolloutArgs& args) {
   if (args.episodes < 1)
     Fail(fmt::format("--episodes: must be at least 1 (got {})", args.episodes), cli::kExitUsage);
   if (args.max_steps < 1)
     Fail(fmt::format("--max-steps: must be at least 1 (got {})", args.max_steps), cli::kExitUsage);
-  if (args.seed >
-      std::numeric_limits<std::uint64_t>::max() - static_cast<std::uint64_t>(args.episodes - 1))
-    Fail(
-        fmt::format("--seed: episode k is seeded with S + k, so S + (episodes - 1) must be at most "
-                    "{} (got S = {}, --episodes {})",
-                    std::numeric_limits<std::uint64_t>::max(), args.seed, args.episodes),
-        cli::kExitUsage);
+  const auto check_seed = [&](int episodes) {
+    if (args.seed >
+        std::numeric_limits<std::uint64_t>::max() - static_cast<std::uint64_t>(episodes - 1))
+      Fail(fmt::format(
+               "--seed: episode k is seeded with S + k, so S + (episodes - 1) must be at most "
+               "{} (got S = {}, --episodes {})",
+               std::numeric_limits<std::uint64_t>::max(), args.seed, episodes),
+           cli::kExitUsage);
+  };
+  check_seed(args.episodes);
   if (args.policy != "random" && args.policy != "zero" && args.policy != "heuristic")
     Fail(fmt::format("--policy: unknown policy '{}'; valid: random, zero, heuristic", args.policy),
          cli::kExitUsage);
   auto env = MakeOrFail(args.id, ParseOptions(args.options));
   const Space& act = env->action_space();
+  const bool replay = !args.actions_path.empty();
+  std::vector<Eigen::VectorXd> recorded;
+  int episodes = args.episodes;
+  if (replay) {
+    recorded = ReadActions(args.actions_path, act);
+    // Every episode takes at least one action: without --episodes, the file bounds the rollout.
+    if (!args.episodes_given)
+      episodes =
+          static_cast<int>(std::min<std::size_t>(recorded.size(), std::numeric_limits<int>::max()));
+    check_seed(episodes);
+  }
+  std::size_t next_action = 0;
   std::unique_ptr<envs::HeuristicController> heuristic;
   if (args.policy == "heuristic") {
     try {
@@ -241,27 +320,37 @@ void Rollout(const RolloutArgs& args) {
     for (int i = 0; i < env->observation_space().dim(); ++i) csv << ",obs_" << i;
     csv << "\n";
   }
-  report << fmt::format("{} policy={} episodes={} seed={}\n", env->id(), args.policy, args.episodes,
-                        args.seed);
+  if (replay)
+    report << fmt::format("{} actions={} ({} steps) episodes<={} seed={}\n", env->id(),
+                          args.actions_path, recorded.size(), episodes, args.seed);
+  else
+    report << fmt::format("{} policy={} episodes={} seed={}\n", env->id(), args.policy,
+                          args.episodes, args.seed);
   report << fmt::format("{:>7} {:>14} {:>7} {:>10}\n", "episode", "return", "length", "ending");
   double return_sum = 0.0, length_sum = 0.0;
+  int episodes_run = 0;
   const auto check_csv = [&] {
     if (csv_file && !csv_file->good()) csv_file->Commit();  // throws the write error
   };
   try {
-    for (int k = 0; k < args.episodes; ++k) {
+    for (int k = 0; k < episodes && (!replay || next_action < recorded.size()); ++k) {
       Eigen::VectorXd obs = env->Reset(args.seed + static_cast<std::uint64_t>(k));
       if (heuristic) heuristic->Reset();
       double episode_return = 0.0;
       int length = 0;
       envs::StepResult r;
-      bool cut = false;
+      bool cut = false, used_up = false;
       do {
         if (length == args.max_steps) {
           cut = true;
           break;
         }
-        const Eigen::VectorXd a = args.policy == "zero"     ? Eigen::VectorXd::Zero(act.dim())
+        if (replay && next_action == recorded.size()) {
+          used_up = true;
+          break;
+        }
+        const Eigen::VectorXd a = replay                    ? recorded[next_action++]
+                                  : args.policy == "zero"   ? Eigen::VectorXd::Zero(act.dim())
                                   : args.policy == "random" ? random_action()
                                                             : heuristic->Act(obs);
         r = env->Step(a);
@@ -281,10 +370,12 @@ void Rollout(const RolloutArgs& args) {
       check_csv();
       report << fmt::format("{:>7} {:>14.4f} {:>7} {:>10}\n", k, episode_return, length,
                             cut            ? "max-steps"
+                            : used_up      ? "actions-end"
                             : r.terminated ? "terminated"
                                            : "truncated");
       return_sum += episode_return;
       length_sum += length;
+      ++episodes_run;
     }
     if (csv_file) csv_file->Commit();
   } catch (const cli::FileError& e) {
@@ -292,8 +383,12 @@ void Rollout(const RolloutArgs& args) {
   } catch (const std::exception& e) {
     Fail(std::string("rollout failed: ") + e.what(), cli::kExitFailure);
   }
+  if (replay && next_action < recorded.size())
+    std::cerr << fmt::format("note: {} of the {} actions of {} were not used (--episodes {})\n",
+                             recorded.size() - next_action, recorded.size(), args.actions_path,
+                             episodes);
   report << fmt::format("mean return {:.4f}  mean length {:.1f}  over {} episodes\n",
-                        return_sum / args.episodes, length_sum / args.episodes, args.episodes);
+                        return_sum / episodes_run, length_sum / episodes_run, episodes_run);
 }
 
 }  // namespace
@@ -333,10 +428,22 @@ void AddEnvCommand(CLI::App& app) {
   auto rollout_args = std::make_shared<RolloutArgs>();
   CLI::App* rollout = env->add_subcommand("rollout", "Run episodes with a fixed policy");
   rollout->add_option("ID", rollout_args->id, "Environment id, e.g. Hopper-v4")->required();
-  rollout->add_option("--policy", rollout_args->policy, "random, zero or heuristic")
-      ->capture_default_str();
-  rollout->add_option("--episodes", rollout_args->episodes, "Number of episodes")
-      ->capture_default_str();
+  CLI::Option* policy =
+      rollout->add_option("--policy", rollout_args->policy, "random, zero or heuristic")
+          ->capture_default_str();
+  CLI::Option* episodes =
+      rollout
+          ->add_option("--episodes", rollout_args->episodes,
+                       "Number of episodes (with --actions: at most this many; unbounded if not "
+                       "given)")
+          ->capture_default_str();
+  rollout
+      ->add_option("--actions", rollout_args->actions_path,
+                   "Replay the actions of FILE instead of a policy: one per line (an integer for "
+                   "a Discrete space, comma-separated values for a Box), carrying on across "
+                   "episodes; the rollout ends when they run out")
+      ->check(cli::NonEmptyPath())
+      ->excludes(policy);
   cli::AddSeedOption(*rollout, &rollout_args->seed,
                      "Seed of the first episode (S + k for episode k), an integer in "
                      "[0, 2^64 - 1]");
@@ -355,7 +462,10 @@ void AddEnvCommand(CLI::App& app) {
                    "Write every step to FILE ('-': stdout); a regular file is replaced "
                    "atomically once every episode is written")
       ->check(cli::NonEmptyPath());
-  rollout->callback([rollout_args] { Rollout(*rollout_args); });
+  rollout->callback([rollout_args, episodes] {
+    rollout_args->episodes_given = episodes->count() > 0;
+    Rollout(*rollout_args);
+  });
 }
 
 }  // namespace mnemo::envcli

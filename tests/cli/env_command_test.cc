@@ -117,4 +117,91 @@ TEST(EnvCommand, BadArgumentsExitWithTwoAndSayWhy) {
   EXPECT_EQ(Mnemo("env rollout Hopper-v4 --episodes 0").exit_code, 2);
 }
 
+// Writes `text` to a file under the test temp dir and returns its path.
+std::string EnvCommandActionsFile(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(EnvCommand, DescribeListsTheMinAtarChannels) {
+  MNEMO_REQUIRE_MNEMO_BINARY();
+  const ProcessResult run = Mnemo("env describe MinAtar/Breakout-v1 --json");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const nlohmann::json d = nlohmann::json::parse(run.output);
+  EXPECT_EQ(d["obs_dim"], 400);
+  EXPECT_EQ(d["discrete_actions"], 3);
+  EXPECT_EQ(d["observation_shape"], nlohmann::json({10, 10, 4}));
+  EXPECT_EQ(d["channels"], nlohmann::json({"paddle", "ball", "trail", "brick"}));
+  EXPECT_EQ(d["max_episode_steps"], 0);
+}
+
+// Breakout's right start (seed 1) with no-ops ends on step 16 with one brick (specs/minatar.md §3);
+// the left start (seeds 2 and 3) ends on step 6 with none. 30 no-ops: episode 0 (seed 1) takes 16,
+// episodes 1 and 2 take 6 each, episode 3 (seed 4) is cut after the remaining 2.
+TEST(EnvCommand, RolloutReplaysActionsAcrossEpisodes) {
+  MNEMO_REQUIRE_MNEMO_BINARY();
+  std::string noops;
+  for (int k = 0; k < 30; ++k) noops += "0\n";
+  const std::string file = EnvCommandActionsFile("mnemo_env_actions_noop.txt", noops);
+  const std::string csv = ::testing::TempDir() + "mnemo_env_actions.csv";
+  const ProcessResult run = Mnemo(
+      "env rollout MinAtar/Breakout-v0 -o sticky_action_prob=0 --seed 1 "
+      "--actions " +
+      file + " --csv " + csv);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("      0         1.0000      16 terminated"), std::string::npos)
+      << run.output;
+  EXPECT_NE(run.output.find("      1         0.0000       6 terminated"), std::string::npos)
+      << run.output;
+  EXPECT_NE(run.output.find("      2         0.0000       6 terminated"), std::string::npos)
+      << run.output;
+  EXPECT_NE(run.output.find("      3         0.0000       2 actions-end"), std::string::npos)
+      << run.output;
+  EXPECT_NE(run.output.find("over 4 episodes"), std::string::npos) << run.output;
+  std::ifstream in(csv);
+  int lines = 0;
+  for (std::string line; std::getline(in, line);) ++lines;
+  EXPECT_EQ(lines, 1 + 30);
+  // --episodes bounds the replay; the unused actions are reported.
+  const ProcessResult two = Mnemo(
+      "env rollout MinAtar/Breakout-v0 -o sticky_action_prob=0 --seed 1 "
+      "--episodes 2 --actions " +
+      file);
+  ASSERT_EQ(two.exit_code, 0) << two.output;
+  EXPECT_NE(two.output.find("8 of the 30 actions"), std::string::npos) << two.output;
+  // Box actions: comma-separated, one coordinate each.
+  const std::string box = EnvCommandActionsFile("mnemo_env_actions_box.txt", "0.5\n-1\n2\n");
+  const ProcessResult pendulum = Mnemo("env rollout Pendulum-v1 --actions " + box);
+  ASSERT_EQ(pendulum.exit_code, 0) << pendulum.output;
+  EXPECT_NE(pendulum.output.find("3 actions-end"), std::string::npos) << pendulum.output;
+}
+
+TEST(EnvCommand, RolloutActionsFileErrorsNameTheLine) {
+  MNEMO_REQUIRE_MNEMO_BINARY();
+  const auto expect_usage = [](const std::string& args, const std::string& needle) {
+    const ProcessResult run = Mnemo(args);
+    EXPECT_EQ(run.exit_code, 2) << args << "\n" << run.output;
+    EXPECT_NE(run.output.find(needle), std::string::npos) << args << "\n" << run.output;
+  };
+  const std::string out_of_space = EnvCommandActionsFile("mnemo_env_actions_bad1.txt", "0\n2\n3\n");
+  expect_usage("env rollout MinAtar/Breakout-v1 --actions " + out_of_space, "line 3");
+  expect_usage("env rollout MinAtar/Breakout-v1 --actions " + out_of_space, "'3'");
+  const std::string not_a_number = EnvCommandActionsFile("mnemo_env_actions_bad2.txt", "1\nup\n");
+  expect_usage("env rollout MinAtar/Breakout-v0 --actions " + not_a_number, "line 2");
+  expect_usage("env rollout MinAtar/Breakout-v0 --actions " + not_a_number, "'up'");
+  const std::string fraction = EnvCommandActionsFile("mnemo_env_actions_bad3.txt", "1.5\n");
+  expect_usage("env rollout MinAtar/Breakout-v0 --actions " + fraction, "line 1");
+  const std::string wide = EnvCommandActionsFile("mnemo_env_actions_bad4.txt", "0.1,0.2\n");
+  expect_usage("env rollout Pendulum-v1 --actions " + wide, "expected 1 value");
+  const std::string beyond = EnvCommandActionsFile("mnemo_env_actions_bad5.txt", "0\n2.5\n");
+  expect_usage("env rollout Pendulum-v1 --actions " + beyond, "line 2");
+  expect_usage("env rollout Pendulum-v1 --actions " + beyond, "outside the action space");
+  const std::string empty = EnvCommandActionsFile("mnemo_env_actions_bad6.txt", "");
+  expect_usage("env rollout Pendulum-v1 --actions " + empty, "no actions");
+  expect_usage("env rollout Pendulum-v1 --actions /nonexistent/mnemo_actions.txt", "cannot open");
+  const std::string fine = EnvCommandActionsFile("mnemo_env_actions_ok.txt", "0\n");
+  EXPECT_EQ(Mnemo("env rollout Pendulum-v1 --policy zero --actions " + fine).exit_code, 2);
+}
+
 }  // namespace
