@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "cli/audit/claims.h"
+#include "cli/audit/witnesses.h"
 #include "cli/common/args.h"
 #include "cli/common/output_file.h"
 #include "core/errors.h"
@@ -28,6 +29,7 @@ struct AuditArgs {
   std::uint64_t seed = theory::AuditContext{}.seed;
   std::string json_path;
   std::string markdown_path;
+  std::string witnesses_dir;  // --emit-witnesses
   bool list = false;
 };
 
@@ -99,6 +101,13 @@ void Run(const AuditArgs& args) {
   } catch (const cli::FileError& e) {
     Fail(fmt::format("mnemo audit: {}", e.what()), cli::kExitUsage);
   }
+  if (!args.witnesses_dir.empty()) {
+    try {
+      CheckWitnessDir(args.witnesses_dir);
+    } catch (const mnemo::InvalidArgument& e) {
+      Fail(fmt::format("mnemo audit: {}", e.what()), cli::kExitUsage);
+    }
+  }
   std::optional<cli::OutputFile> json_file = OpenOutput(json_target);
   std::optional<cli::OutputFile> markdown_file = OpenOutput(markdown_target);
   // With a ledger on stdout, the table goes to stderr so that stdout stays parseable.
@@ -119,6 +128,17 @@ void Run(const AuditArgs& args) {
   }
   Write(json_file, theory::LedgerJson(run).dump(2) + "\n");
   Write(markdown_file, theory::LedgerMarkdown(run));
+  if (!args.witnesses_dir.empty()) {
+    const WitnessSet witnesses = GenerateWitnesses(theory::LedgerJson(run));
+    try {
+      WriteWitnesses(args.witnesses_dir, witnesses);
+    } catch (const std::exception& e) {
+      Fail(fmt::format("mnemo audit: {}", e.what()), cli::kExitFailure);
+    }
+    // The index goes where the table went, so that a ledger on stdout stays parseable.
+    table << fmt::format("witnesses in {}:\n", args.witnesses_dir);
+    for (const std::string& line : witnesses.index) table << "  " << line << "\n";
+  }
   if (!run.failures.empty())
     Fail(fmt::format("mnemo audit: {} check(s) could not run", run.failures.size()),
          cli::kExitFailure);
@@ -149,11 +169,19 @@ void AddAuditCommand(CLI::App& app) {
       cmd->add_option("--markdown", args->markdown_path,
                       "Write the full ledger as Markdown to FILE ('-': stdout, as for --json)")
           ->check(cli::NonEmptyPath());
+  CLI::Option* witnesses =
+      cmd->add_option("--emit-witnesses", args->witnesses_dir,
+                      "Write DIR/<claim>.py for every refuted or corrected claim: a Python script "
+                      "(numpy + fractions) that rebuilds the witness from the ledger's numbers and "
+                      "exits non-zero if the violation does not reproduce; DIR/index.txt lists "
+                      "the claims without one and why (docs/audit-witnesses.md)")
+          ->check(cli::NonEmptyPath());
   cmd->add_flag("--list", args->list,
                 "List the claim ids (those of --claim, if given) with what each refers to, and "
                 "exit")
       ->excludes(json)
-      ->excludes(markdown);
+      ->excludes(markdown)
+      ->excludes(witnesses);
   cmd->footer(
       "FILE outputs: a regular file (or a new one) is replaced atomically once the audit is done "
       "(symlinks are written through); devices and FIFOs are written directly. Every path is "
