@@ -44,3 +44,8 @@ endif()
 if(MNEMO_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# Installation: `cmake --install` writes the package of find_package(mnemo) (mnemo::core,
+# mnemo::reference, mnemo::mnemo) around the install() rules of core/, reference/, cli/ and
+# python/ (cmake/MnemoInstall.cmake; its consumer test is tests/install/; docs/python.md).
+include(MnemoInstall)

@@ -16,6 +16,8 @@ target_link_libraries(mnemo_oracle PUBLIC mnemo::reference nlohmann_json::nlohma
                       PRIVATE mnemo::agents mnemo_cli_common fmt::fmt CLI11::CLI11)
 # Reported by `mnemo --version` and by the oracle's `ops` op.
 target_compile_definitions(mnemo_oracle PRIVATE MNEMO_VERSION="${PROJECT_VERSION}")
+# PIC (as mnemo::core and mnemo::reference): the Python module (python/) links it into a .so.
+set_target_properties(mnemo_oracle PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # `mnemo audit`: the claim checkers of theory/ (an OBJECT library, linked whole).
 file(GLOB _mnemo_audit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/audit/*.cc)
@@ -42,4 +44,5 @@ target_link_libraries(mnemo PRIVATE mnemo_oracle mnemo_cli_common mnemo::theory 
 
 # `cmake --install`: the binary in <prefix>/bin, the MuJoCo assets in <prefix>/share/mnemo/mujoco
 # (envs/CMakeLists.txt), where the installed binary looks for them (MujocoAssetsDir()).
-install(TARGETS mnemo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The executable is also in the export set of find_package(mnemo), as mnemo::mnemo.
+install(TARGETS mnemo EXPORT mnemoTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
