@@ -25,6 +25,46 @@ namespace mnemo::oracle {
 using Json = nlohmann::ordered_json;
 
 // ---------------------------------------------------------------------------------------------
+// Limits (docs/oracle.md, "Limits"). Generous for real use, they bound the memory and the time one
+// request can take; past one, the answer is ok:false naming the field, the size and the limit.
+
+// Bytes of one request line, its newline not counted. RunOracle checks it while reading: a longer
+// line is never held whole in memory.
+inline constexpr std::size_t kMaxLineBytes = std::size_t{32} << 20;  // 32 MiB
+// Nesting of arrays and objects (a request needs two levels, a matrix in an object, plus whatever
+// an id carries), checked before parsing: the parser recurses.
+inline constexpr int kMaxLineNesting = 64;
+// Arrays and objects in one line (a matrix of r rows is r + 1), checked before parsing: each costs
+// the parser a heap allocation, whatever its few bytes of text.
+inline constexpr std::size_t kMaxLineContainers = 1'000'000;
+// Members of one object (the parser's objects keep their order: a lookup is a linear search).
+inline constexpr std::size_t kMaxObjectMembers = 10'000;
+// Entries of a vector field, and of a matrix field (rows × columns).
+inline constexpr std::size_t kMaxVectorEntries = 1'000'000;
+inline constexpr std::size_t kMaxMatrixEntries = 4'000'000;
+// Sinkhorn (sinkhorn, categorical_fuse, gaussian_sample_fuse): max_iter, the plan's entries n·m,
+// and the work n·m·max_iter (one sweep touches every entry of the plan).
+inline constexpr long long kMaxSinkhornIterations = 1'000'000;
+inline constexpr std::size_t kMaxPlanEntries = 4'000'000;
+inline constexpr double kMaxSinkhornWork = 1e10;
+// The attention kernel's work m·d·d_s (m keys, W_k of d × d_s).
+inline constexpr double kMaxAttentionWork = 1e10;
+
+// Throws InvalidArgument "<field>: has <count> entries, more than the limit <limit>" past `limit`.
+void RequireEntriesAtMost(std::size_t count, std::size_t limit, std::string_view field);
+
+// The request on `line`: the same value (types, key order, duplicate keys) and the same
+// exceptions as Json::parse, faster on the lines clients write (ASCII strings without escapes). A
+// line the fast reader does not take whole goes through Json::parse, unbounded: HandleLine checks
+// the shape limits first.
+Json ParseJson(std::string_view line);
+// The fast reader alone: true and `out` set when it took the whole line (then `out` is what
+// Json::parse gives); false when the line needs Json::parse (escapes, non-ASCII bytes, a syntax
+// error, an integer beyond 64 bits, ...) or is beyond a shape limit (kMaxLineNesting,
+// kMaxLineContainers, kMaxObjectMembers).
+bool ParseJsonFast(std::string_view line, Json& out);
+
+// ---------------------------------------------------------------------------------------------
 // Readers. `request` is a JSON object.
 
 // True iff `field` is present and not null.
@@ -85,6 +125,10 @@ std::string QuoteString(std::string_view s);
 // One line of compact JSON (no newline). Throws NonFiniteOutput, and std::invalid_argument when
 // nested deeper than `max_depth` (bounds the recursion on an adversarial echoed id).
 std::string Serialize(const Json& value, int max_depth = 128);
+
+// Serialize of the object {"id": id, "ok": true, ...every member of `results`}, without building
+// it (`results` is an object whose keys are neither "id" nor "ok").
+std::string SerializeResponse(const Json& id, const Json& results);
 
 // A short, printable rendering of a request value for error messages: `string "abc"`, `number 3`,
 // `array`, `object`, ... (long strings are cut).

@@ -90,6 +90,18 @@ SimilarityOptions ReadSimilarityOptions(const Json& request, Eigen::Index state_
   return options;
 }
 
+// The attention kernel's work, m·d·d_s for m keys (W_k is d × d_s), within its limit.
+void RequireAttentionWithinLimits(const SimilarityOptions& options, Eigen::Index keys) {
+  if (options.kernel != SimilarityKernel::kAttention) return;
+  const double work = static_cast<double>(keys) * static_cast<double>(options.w_key.rows()) *
+                      static_cast<double>(options.w_key.cols());
+  if (work > kMaxAttentionWork)
+    ThrowInvalid("keys", fmt::format("{} keys through a {} x {} w_key are {} products, more than "
+                                     "the limit {}",
+                                     keys, options.w_key.rows(), options.w_key.cols(),
+                                     FormatDouble(work), FormatDouble(kMaxAttentionWork)));
+}
+
 // The trace's keys s_1..s_m as rows; an empty array is an empty trace of the query's dimension.
 Eigen::MatrixXd ReadKeys(const Json& request, Eigen::Index state_dim) {
   Eigen::MatrixXd keys = ReadMatrix(request, "keys");
@@ -103,11 +115,34 @@ SinkhornOptions ReadSinkhornOptions(const Json& request) {
   SinkhornOptions options;
   options.epsilon = ReadDouble(request, "epsilon", options.epsilon);
   options.max_iter = ReadInt(request, "max_iter", options.max_iter);
+  if (options.max_iter > kMaxSinkhornIterations)
+    ThrowInvalid("max_iter", fmt::format("must be at most {}, the limit (got {})",
+                                         kMaxSinkhornIterations, options.max_iter));
   options.tol = ReadDouble(request, "tol", options.tol);
   options.domain =
       ParseSinkhornDomain(ReadString(request, "domain", ToString(options.domain)), "domain");
   options.Validate();
   return options;
+}
+
+// The limits of a Sinkhorn solve with an n × m plan (docs/oracle.md, "Limits"), checked before
+// the plan exists. `field` is the request field that sets its size.
+void RequireSinkhornWithinLimits(Eigen::Index n,
+                                 Eigen::Index m,
+                                 const SinkhornOptions& options,
+                                 std::string_view field) {
+  const auto entries = static_cast<std::size_t>(n) * static_cast<std::size_t>(m);
+  if (entries > kMaxPlanEntries)
+    ThrowInvalid(field, fmt::format("the plan would have {} entries ({} x {}), more than the limit "
+                                    "{}",
+                                    entries, n, m, kMaxPlanEntries));
+  const double work = static_cast<double>(entries) * options.max_iter;
+  if (work > kMaxSinkhornWork)
+    ThrowInvalid(
+        "max_iter",
+        fmt::format("{} sweeps of a {} x {} plan are {} entry updates, more than the "
+                    "limit {}",
+                    options.max_iter, n, m, FormatDouble(work), FormatDouble(kMaxSinkhornWork)));
 }
 
 // The convergence report shared by the ops that run Sinkhorn.
@@ -140,6 +175,7 @@ Json Similarity(const Json& request) {
   const Eigen::VectorXd query = ReadVector(request, "query");
   const SimilarityOptions options = ReadSimilarityOptions(request, query.size());
   const Eigen::MatrixXd keys = ReadKeys(request, query.size());
+  RequireAttentionWithinLimits(options, keys.rows());
   Json response = Json::object();
   response["scores"] = ToJson(SimilarityScores(query, keys, options));
   return response;
@@ -167,6 +203,7 @@ Json Retrieve(const Json& request) {
   options.Validate();
 
   const Eigen::MatrixXd keys = ReadKeys(request, query.size());
+  RequireAttentionWithinLimits(options.similarity, keys.rows());
   Eigen::MatrixXd values = ReadMatrix(request, "values");
   if (keys.rows() > 0 || values.rows() > 0)
     RequireRows(values, keys.rows(), "values", "one per row of keys");
@@ -300,6 +337,7 @@ Json SinkhornOp(const Json& request) {
   const SinkhornOptions options = ReadSinkhornOptions(request);
   const Eigen::VectorXd a = ReadVector(request, "a");
   const Eigen::VectorXd b = ReadVector(request, "b");
+  RequireSinkhornWithinLimits(a.size(), b.size(), options, "cost");
   const Eigen::MatrixXd cost = ReadMatrix(request, "cost");
   RequireRows(cost, a.size(), "cost", "the size of a");
   RequireCols(cost, b.size(), "cost", "the size of b");
@@ -320,6 +358,7 @@ Json CategoricalFuseOp(const Json& request) {
   const Eigen::VectorXd p = ReadVector(request, "p");
   const Eigen::VectorXd p_hist = ReadVector(request, "p_hist");
   RequireSizeOf(p_hist, p.size(), "p_hist", "the size of p");
+  RequireSinkhornWithinLimits(p.size(), p.size(), options, "p");
 
   const CategoricalFusionResult result = CategoricalFuse(p, p_hist, options);
   if (!result.valid) FailNumerically("fused", result.message);
@@ -350,6 +389,7 @@ Json GaussianSampleFuseOp(const Json& request) {
   RequireNonEmpty(samples_a.cols(), "samples_a");
   RequireRows(samples_b, samples_a.rows(), "samples_b", "as many samples as samples_a");
   RequireCols(samples_b, samples_a.cols(), "samples_b", "the row size of samples_a");
+  RequireSinkhornWithinLimits(samples_a.rows(), samples_b.rows(), options.sinkhorn, "samples_a");
 
   const GaussianSampleFusionResult result = GaussianSampleFuse(samples_a, samples_b, options);
   if (!result.valid) FailNumerically("std", result.message);

@@ -8,10 +8,12 @@
 // a non-finite result, any exception) becomes an ok:false answer for that line.
 #pragma once
 
+#include <cstddef>
 #include <iosfwd>
 #include <string>
 #include <string_view>
 
+#include "cli/oracle/json_io.h"
 #include "cli/oracle/ops.h"
 
 namespace mnemo::oracle {
@@ -27,9 +29,24 @@ std::string_view MnemoVersion();
 // Never throws.
 std::string HandleLine(std::string_view line, Backend backend = Backend::kReference);
 
+// How RunOracle reads its input.
+struct StreamOptions {
+  // Bytes of one line, its line end not counted (> 0). A longer line is answered
+  // {"id": null, "ok": false, "error": "request: the line has N bytes, more than the limit M (not
+  // read)"}: its bytes are counted and dropped as they come, up to its newline, never held whole.
+  std::size_t max_line_bytes = kMaxLineBytes;
+
+  void Validate() const;  // throws InvalidArgument naming the field
+};
+
 // Answers every non-blank line of `in` on `out`, flushing after each answer, until end of input.
-// A trailing '\r' is dropped from each line (CRLF input). Returns false, at once, when an answer
-// could not be written (`out` failed); true at the end of input.
-bool RunOracle(std::istream& in, std::ostream& out, Backend backend = Backend::kReference);
+// A trailing '\r' is dropped from each line (CRLF input). The input is read in chunks of what the
+// stream has (a coprocess's line is answered as soon as it arrives). Returns false, at once, when
+// an answer could not be written (`out` failed); true at the end of input, and on a read error
+// (then `in.bad()`).
+bool RunOracle(std::istream& in,
+               std::ostream& out,
+               Backend backend = Backend::kReference,
+               const StreamOptions& options = {});
 
 }  // namespace mnemo::oracle
