@@ -15,10 +15,6 @@
 #include "cli/oracle/ops.h"
 #include "core/errors.h"
 
-#ifndef MNEMO_VERSION
-#define MNEMO_VERSION "unknown"
-#endif
-
 namespace mnemo::oracle {
 namespace {
 
@@ -95,10 +91,6 @@ bool IsBlank(std::string_view line) {
 }
 
 }  // namespace
-
-std::string_view MnemoVersion() {
-  return MNEMO_VERSION;
-}
 
 std::string HandleLine(std::string_view line, Backend backend) {
   Json id = nullptr;  // answered when the line has no usable id

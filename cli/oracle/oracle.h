@@ -20,9 +20,9 @@ namespace mnemo::oracle {
 
 // The version of the request/response contract (docs/oracle.md, "Versioning"): the major number
 // changes when an existing name, default or meaning changes; the minor when something is added.
-inline constexpr std::string_view kProtocolVersion = "1.1";
+inline constexpr std::string_view kProtocolVersion = "1.2";
 
-// The project's version (CMake's PROJECT_VERSION).
+// The project's version (CMake's PROJECT_VERSION; defined in version.cc).
 std::string_view MnemoVersion();
 
 // The response to one request line, without the trailing newline, by `backend`'s op table.
