@@ -1,11 +1,11 @@
 // `mnemo oracle --backend fast`: the ops that agents/mnemo's batched float32 kernels implement,
 // each answered by the kernel with a batch of one (docs/oracle-conformance.md, "The fast backend").
 //
-// Every handler reads its fields with the json_io readers and checks them exactly as the
-// reference handler of ops.cc does (same fields, defaults from the same reference Options structs,
-// same messages), then rounds the inputs to float, calls the kernel, and widens its float outputs
-// to double. So an invalid request is ok:false like the reference's, and a valid one differs from
-// the reference by the kernels' float storage only (measured by `mnemo oracle conform`).
+// Every handler reads and checks its fields with the readers ops.cc uses (op_readers.h: same
+// fields, defaults from the same reference Options structs, same messages), then rounds the inputs
+// to float, calls the kernel, and widens its float outputs to double. So an invalid request is
+// ok:false like the reference's, and a valid one differs from the reference by the kernels' float
+// storage only (measured by `mnemo oracle conform`).
 //
 //   similarity      RetrieveBatch (k = all, RetrievalDetail::kNeighbours), scores put back in key
 //                   order
@@ -38,6 +38,7 @@
 #include "agents/mnemo/batched_fusion.h"
 #include "agents/mnemo/batched_retrieval.h"
 #include "agents/mnemo/gradient_memory.h"
+#include "cli/oracle/op_readers.h"
 #include "cli/oracle/oracle.h"
 #include "core/errors.h"
 #include "reference/gaussian_prox.h"
@@ -48,73 +49,6 @@
 
 namespace mnemo::oracle {
 namespace {
-
-// ---------------------------------------------------------------------------------------------
-// The request checks of ops.cc (kept local: ops.cc is the reference's, with the same messages).
-
-void FastRequireSizeOf(const Eigen::VectorXd& v,
-                       Eigen::Index expected,
-                       std::string_view field,
-                       std::string_view reason) {
-  if (v.size() != expected)
-    ThrowInvalid(field, fmt::format("has size {}, expected {} ({})", v.size(), expected, reason));
-}
-
-void FastRequireRows(const Eigen::MatrixXd& m,
-                     Eigen::Index expected,
-                     std::string_view field,
-                     std::string_view reason) {
-  if (m.rows() != expected)
-    ThrowInvalid(field, fmt::format("has {} rows, expected {} ({})", m.rows(), expected, reason));
-}
-
-void FastRequireCols(const Eigen::MatrixXd& m,
-                     Eigen::Index expected,
-                     std::string_view field,
-                     std::string_view reason) {
-  if (m.cols() != expected)
-    ThrowInvalid(field,
-                 fmt::format("rows have {} entries, expected {} ({})", m.cols(), expected, reason));
-}
-
-struct FastGaussian {
-  Eigen::VectorXd mean, std;
-};
-
-FastGaussian ReadFastGaussian(const Json& request,
-                              std::string_view mean_field,
-                              std::string_view std_field) {
-  FastGaussian g{.mean = ReadVector(request, mean_field), .std = ReadVector(request, std_field)};
-  RequireNonEmpty(g.mean.size(), mean_field);
-  FastRequireSizeOf(g.std, g.mean.size(), std_field, fmt::format("the size of {}", mean_field));
-  RequireAllPositive(g.std, std_field);
-  return g;
-}
-
-SimilarityOptions ReadFastSimilarityOptions(const Json& request, Eigen::Index state_dim) {
-  SimilarityOptions options;
-  options.kernel =
-      ParseSimilarityKernel(ReadString(request, "kernel", ToString(options.kernel)), "kernel");
-  options.alpha = ReadDouble(request, "alpha", options.alpha);
-  options.eps = ReadDouble(request, "eps", options.eps);
-  if (options.kernel == SimilarityKernel::kAttention) {
-    options.w_query = ReadMatrix(request, "w_query");
-    options.w_key = ReadMatrix(request, "w_key");
-    RequireNonEmpty(options.w_query.rows(), "w_query");
-    FastRequireCols(options.w_query, state_dim, "w_query", "the size of query");
-    FastRequireRows(options.w_key, options.w_query.rows(), "w_key", "the rows of w_query");
-    FastRequireCols(options.w_key, state_dim, "w_key", "the size of query");
-  }
-  options.Validate();
-  return options;
-}
-
-Eigen::MatrixXd ReadFastKeys(const Json& request, Eigen::Index state_dim) {
-  Eigen::MatrixXd keys = ReadMatrix(request, "keys");
-  if (keys.rows() == 0) return Eigen::MatrixXd(0, state_dim);
-  FastRequireCols(keys, state_dim, "keys", "the size of query");
-  return keys;
-}
 
 // The kernels' float32 results, widened back for the response.
 Json FloatsToJson(const Eigen::Ref<const Eigen::VectorXf>& v) {
@@ -177,10 +111,11 @@ FastRetrieval RetrieveOne(const Eigen::VectorXd& query,
 Json FastSimilarity(const Json& request) {
   const Eigen::VectorXd query = ReadVector(request, "query");
   RetrievalOptions options;
-  options.similarity = ReadFastSimilarityOptions(request, query.size());
+  options.similarity = ReadSimilarityOptions(request, query.size());
   options.k = 0;  // every item: its score comes back with it
   options.Validate();
-  const Eigen::MatrixXd keys = ReadFastKeys(request, query.size());
+  const Eigen::MatrixXd keys = ReadKeys(request, query.size());
+  RequireAttentionWithinLimits(options.similarity, keys.rows());
   const FastRetrieval retrieved =
       RetrieveOne(query, keys, Eigen::MatrixXd::Zero(keys.rows(), 1), options);
   Eigen::VectorXd scores = Eigen::VectorXd::Zero(keys.rows());
@@ -194,26 +129,13 @@ Json FastSimilarity(const Json& request) {
 
 Json FastRetrieve(const Json& request) {
   const Eigen::VectorXd query = ReadVector(request, "query");
-  RetrievalOptions options;
-  options.similarity = ReadFastSimilarityOptions(request, query.size());
-  options.weighting =
-      ParseWeighting(ReadString(request, "weighting", ToString(options.weighting)), "weighting");
-  options.temperature = ReadDouble(request, "temperature", options.temperature);
-  options.k = ReadCount(request, "k", options.k);
-  options.k_min = ReadCount(request, "k_min", options.k_min);
-  options.k_max = ReadCount(request, "k_max", options.k_max);
-  if (options.k > 0 && options.k_max > 0)
-    ThrowInvalid("k", fmt::format("give either k or k_min/k_max, not both (got k = {}, k_max = {})",
-                                  options.k, options.k_max));
-  if (options.k_min > 0 && options.k_max == 0)
-    ThrowInvalid("k_min",
-                 fmt::format("requires k_max > 0 (got k_min = {}, k_max = 0)", options.k_min));
-  options.Validate();
+  const RetrievalOptions options = ReadRetrievalOptions(request, query.size());
 
-  const Eigen::MatrixXd keys = ReadFastKeys(request, query.size());
+  const Eigen::MatrixXd keys = ReadKeys(request, query.size());
+  RequireAttentionWithinLimits(options.similarity, keys.rows());
   const Eigen::MatrixXd values = ReadMatrix(request, "values");
   if (keys.rows() > 0 || values.rows() > 0)
-    FastRequireRows(values, keys.rows(), "values", "one per row of keys");
+    RequireRows(values, keys.rows(), "values", "one per row of keys");
 
   const FastRetrieval result = RetrieveOne(query, keys, values, options);
   Json response = Json::object();
@@ -234,10 +156,10 @@ Json FastFuseGradient(const Json& request) {
 
   const Eigen::VectorXd grad = ReadVector(request, "grad");
   const Eigen::VectorXd grad_hist = ReadVector(request, "grad_hist");
-  FastRequireSizeOf(grad_hist, grad.size(), "grad_hist", "the size of grad");
+  RequireSizeOf(grad_hist, grad.size(), "grad_hist", "the size of grad");
   const Eigen::VectorXd grad_all_prev =
       ReadVector(request, "grad_all_prev", Eigen::VectorXd::Zero(grad.size()));
-  FastRequireSizeOf(grad_all_prev, grad.size(), "grad_all_prev", "the size of grad");
+  RequireSizeOf(grad_all_prev, grad.size(), "grad_all_prev", "the size of grad");
 
   const Eigen::MatrixXf g = grad.cast<float>();
   const Eigen::MatrixXf h = grad_hist.cast<float>();
@@ -262,7 +184,7 @@ Json FastPerturbAction(const Json& request) {
 
   const Eigen::VectorXd action = ReadVector(request, "action");
   const Eigen::VectorXd direction = ReadVector(request, "direction");
-  FastRequireSizeOf(direction, action.size(), "direction", "the size of action");
+  RequireSizeOf(direction, action.size(), "direction", "the size of action");
 
   const Eigen::MatrixXf a = action.cast<float>();
   const Eigen::MatrixXf d = direction.cast<float>();
@@ -275,9 +197,9 @@ Json FastPerturbAction(const Json& request) {
 }
 
 Json FastGaussianProx(const Json& request) {
-  const FastGaussian hist = ReadFastGaussian(request, "mean_hist", "std_hist");
-  const FastGaussian anchor = ReadFastGaussian(request, "mean_anchor", "std_anchor");
-  FastRequireSizeOf(anchor.mean, hist.mean.size(), "mean_anchor", "the size of mean_hist");
+  const DiagGaussian hist = ReadGaussian(request, "mean_hist", "std_hist");
+  const DiagGaussian anchor = ReadGaussian(request, "mean_anchor", "std_anchor");
+  RequireSizeOf(anchor.mean, hist.mean.size(), "mean_anchor", "the size of mean_hist");
   const double rho = ReadDouble(request, "rho");
   RequirePositive(rho, "rho");
   batched::AlignmentOptions options;
