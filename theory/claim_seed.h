@@ -23,6 +23,10 @@ inline constexpr std::uint64_t kE = 0xE5E5;
 inline constexpr std::uint64_t kEq15ClosedForm = 0xE15C105ED;
 inline constexpr std::uint64_t kEq17 = 0xE17;
 inline constexpr std::uint64_t kFixedPoint = 0xF1;
+// The tabular readings of fixed-point and C.1 (issue 15): own streams, so that the Gaussian
+// readings' draws are unchanged.
+inline constexpr std::uint64_t kFixedPointTabular = 0xF1AB;
+inline constexpr std::uint64_t kC1Tabular = 0xC1AB;
 inline constexpr std::uint64_t kFusionForms = 0xF0F0;
 
 namespace internal {
@@ -30,7 +34,7 @@ namespace internal {
 struct Streams {
   std::uint64_t offset, count;
 };
-inline constexpr std::array<Streams, 14> kAll = {{{kAlg3Fusion, 3},
+inline constexpr std::array<Streams, 16> kAll = {{{kAlg3Fusion, 3},
                                                   {kB1, 1},
                                                   {kB2, 1},
                                                   {kB3, 2},
@@ -43,7 +47,9 @@ inline constexpr std::array<Streams, 14> kAll = {{{kAlg3Fusion, 3},
                                                   {kEq15ClosedForm, 6},
                                                   {kEq17, 1},
                                                   {kFixedPoint, 1},
-                                                  {kFusionForms, 2}}};
+                                                  {kFusionForms, 2},
+                                                  {kFixedPointTabular, 1},
+                                                  {kC1Tabular, 1}}};
 constexpr bool StreamsDisjoint() {
   for (std::size_t i = 0; i < kAll.size(); ++i)
     for (std::size_t j = 0; j < kAll.size(); ++j)

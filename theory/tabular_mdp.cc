@@ -339,6 +339,24 @@ MatrixXd EvaluateSoftPolicyQ(const TabularMdp& mdp, const MatrixXd& pi, double t
   return mdp.r + mdp.gamma * ExpectNext(mdp, V);  // Q^π_τ = r + γ P V^π_τ
 }
 
+VectorXd EvaluateSoftPolicy(const TabularMdp& mdp, const MatrixXd& pi, double temperature) {
+  RequireTemperature(temperature);
+  const MatrixXd P_pi = PolicyTransition(mdp, pi);
+  const VectorXd r_soft = PolicyReward(mdp, pi) + temperature * PolicyEntropy(pi);  // r_π + τ H(π)
+  const MatrixXd system = MatrixXd::Identity(mdp.S, mdp.S) - mdp.gamma * P_pi;      // I − γ P_π
+  const VectorXd V = system.partialPivLu().solve(r_soft);  // V^π_τ = (I − γP_π)^{-1}(r_π + τH)
+  MNEMO_CHECK(V.allFinite()) << "soft policy evaluation produced a non-finite value";
+  return V;
+}
+
+MatrixXd SoftPolicyImprovement(const TabularMdp& mdp, const MatrixXd& pi, double temperature) {
+  return SoftmaxPolicy(EvaluateSoftPolicyQ(mdp, pi, temperature), temperature);  // softmax(Q^π_τ/τ)
+}
+
+MatrixXd GreedyPolicyImprovement(const TabularMdp& mdp, const MatrixXd& pi) {
+  return GreedyPolicy(EvaluatePolicyQ(mdp, pi));  // greedy(Q^π)
+}
+
 namespace {
 // Fills V, pi, residual, error_bound and converged of a soft result from its Q.
 void FinishSoft(const TabularMdp& mdp, double temperature, double tol, SoftControlResult& result) {

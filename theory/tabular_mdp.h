@@ -148,6 +148,20 @@ Eigen::MatrixXd EvaluateSoftPolicyQ(const TabularMdp& mdp,
                                     const Eigen::MatrixXd& pi,
                                     double temperature);
 
+// V^π_τ = (I − γ P_π)^{-1}(r_π + τ H(π)), the soft value that soft policy iteration maximises
+// (V^π_τ(s) = Σ_a π(a|s)[Q^π_τ(s, a) − τ log π(a|s)]).
+Eigen::VectorXd EvaluateSoftPolicy(const TabularMdp& mdp,
+                                   const Eigen::MatrixXd& pi,
+                                   double temperature);
+
+// One step of soft policy iteration, Tπ = softmax(Q^π_τ/τ); its fixed point is π*_τ.
+Eigen::MatrixXd SoftPolicyImprovement(const TabularMdp& mdp,
+                                      const Eigen::MatrixXd& pi,
+                                      double temperature);
+// One step of (Howard's) policy iteration, Tπ = greedy(Q^π) (lowest index on ties); it fixes every
+// optimal deterministic policy.
+Eigen::MatrixXd GreedyPolicyImprovement(const TabularMdp& mdp, const Eigen::MatrixXd& pi);
+
 struct SoftControlResult {
   Eigen::MatrixXd Q;       ///< Q*_τ (S × A), the fixed point of T*_τ
   Eigen::VectorXd V;       ///< V*_τ = V_τ(Q*_τ) (S)

@@ -48,7 +48,7 @@ double W2Bar(const nlohmann::json& a, const nlohmann::json& b) {
 TEST(ClaimC1, BothKlReadingsRefutedCorrectedModulusHolds) {
   const ClaimReport r = testing::RunSingleClaim("C.1");
   EXPECT_EQ(r.id, "C.1");
-  ASSERT_EQ(r.readings.size(), 5u);
+  ASSERT_GE(r.readings.size(), 5u);  // + the tabular readings (claim_fixed_point_tabular_test.cc)
   EXPECT_EQ(r.readings[0].verdict, Verdict::kRefuted);  // reverse KL (App. C)
   EXPECT_EQ(r.readings[1].verdict, Verdict::kRefuted);  // forward KL (eq. 15)
   EXPECT_EQ(r.readings[2].verdict, Verdict::kRefuted);  // tie: M_π jumps

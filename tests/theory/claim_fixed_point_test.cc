@@ -13,9 +13,16 @@
 namespace mnemo::theory {
 namespace {
 
+// The claim's report, computed once for this file's tests (the claim takes seconds, and minutes
+// under ASan).
+const ClaimReport& FixedPointReport() {
+  static const ClaimReport report = testing::RunSingleClaim("fixed-point");
+  return report;
+}
+
 TEST(ClaimFixedPoint, OperatorReadingsRefutedConsistentMemoryAndIterationHold) {
-  const ClaimReport r = testing::RunSingleClaim("fixed-point");
-  ASSERT_EQ(r.readings.size(), 5u);
+  const ClaimReport& r = FixedPointReport();
+  ASSERT_GE(r.readings.size(), 5u);  // + the tabular readings (claim_fixed_point_tabular_test.cc)
   EXPECT_EQ(r.readings[0].verdict, Verdict::kRefuted);  // reverse KL
   EXPECT_EQ(r.readings[1].verdict, Verdict::kRefuted);  // forward KL
   EXPECT_EQ(r.readings[2].verdict, Verdict::kRefuted);  // Lemma C.2's modulus
@@ -28,7 +35,7 @@ TEST(ClaimFixedPoint, OperatorReadingsRefutedConsistentMemoryAndIterationHold) {
 }
 
 TEST(ClaimFixedPoint, WitnessMovesPiStarFromJsonAlone) {
-  const ClaimReport r = testing::RunSingleClaim("fixed-point");
+  const ClaimReport& r = FixedPointReport();
   ASSERT_TRUE(r.counterexample.has_value());
   const nlohmann::json& v = r.counterexample->values;
   const ProxKL dir = ParseProxKL(v["kl"].get<std::string>());
@@ -53,7 +60,7 @@ TEST(ClaimFixedPoint, WitnessMovesPiStarFromJsonAlone) {
 }
 
 TEST(ClaimFixedPoint, SameSeedGivesTheSameLedger) {
-  EXPECT_EQ(testing::RunSingleClaim("fixed-point").ToJson().dump(),
+  EXPECT_EQ(FixedPointReport().ToJson().dump(),
             testing::RunSingleClaim("fixed-point").ToJson().dump());
 }
 
