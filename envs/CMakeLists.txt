@@ -1,5 +1,6 @@
 # mnemo::envs — the Env interface, spaces, options, registry, wrappers, the vector env and the
-# Gymnasium-faithful tasks (mujoco/, box2d/, classic/), and MinAtar's five games (minatar/).
+# Gymnasium-faithful tasks (mujoco/, box2d/, classic/), MinAtar's five games (minatar/) and the
+# multi-agent particle world (mpe/).
 # Depends on core/, MuJoCo and Box2D only, never on reference/ or agents/. A static library: the
 # tasks are registered explicitly (builtin_envs.h), so no object needs to be linked whole.
 file(GLOB _mnemo_envs_sources CONFIGURE_DEPENDS
@@ -8,7 +9,8 @@ file(GLOB _mnemo_envs_sources CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/mujoco/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/box2d/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/classic/*.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/minatar/*.cc)
+     ${CMAKE_CURRENT_SOURCE_DIR}/minatar/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/mpe/*.cc)
 add_library(mnemo_envs STATIC ${_mnemo_envs_sources})
 mnemo_unity(mnemo_envs)  # with MNEMO_UNITY_BUILD (cmake/MnemoUnity.cmake)
 add_library(mnemo::envs ALIAS mnemo_envs)

@@ -59,12 +59,13 @@ mnemo_layer_tests(toolchain LINKS mnemo::core)
 mnemo_layer_tests(reference LINKS mnemo::reference Ceres::ceres ${MNEMO_NLOPT})
 mnemo_layer_tests(theory LINKS mnemo::theory)
 mnemo_layer_tests(envs LINKS mnemo::envs)
-# The threaded tests (the vector env's pool, the registry's first use) in an executable of their own
+# The threaded tests (the vector envs' pools, the registry's first use) in an executable of their own
 # for the ThreadSanitizer pass (preset `tsan`), so that it builds two test files, not the whole layer.
 if(MNEMO_SANITIZE STREQUAL "thread")
   mnemo_test(tests_envs_threaded
              SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/envs/vector_env_test.cc
                      ${CMAKE_CURRENT_SOURCE_DIR}/envs/registry_test.cc
+                     ${CMAKE_CURRENT_SOURCE_DIR}/envs/mpe_vector_env_test.cc
              LABELS envs LINKS mnemo::envs NO_UNITY)
   # TD3's two-thread update (its worker thread and the hand-off between the two halves).
   mnemo_test(tests_agents_threaded SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/agents/td3_test.cc

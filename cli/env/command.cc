@@ -24,6 +24,8 @@
 #include "core/rng.h"
 #include "envs/heuristic.h"
 #include "envs/minatar/minatar_env.h"
+#include "envs/mpe/multi_agent_registry.h"
+#include "envs/mpe/simple_spread.h"
 #include "envs/mujoco/mujoco_env.h"
 #include "envs/registry.h"
 #include "envs/wrappers/time_limit.h"
@@ -120,7 +122,70 @@ void List(bool json) {
          cli::kExitFailure);
 }
 
+std::unique_ptr<envs::MultiAgentEnv> MakeMultiAgentOrFail(const std::string& id,
+                                                          const envs::Options& options) {
+  try {
+    return envs::MakeMultiAgent(id, options);
+  } catch (const mnemo::InvalidArgument& e) {
+    Fail(e.what(), cli::kExitUsage);
+  } catch (const std::exception& e) {
+    Fail(fmt::format("{}: cannot be made: {}", id, e.what()), cli::kExitFailure);
+  }
+}
+
+// A multi-agent task (envs/mpe/multi_agent_registry.h): every agent's spaces and the centralised
+// state the MAPPO critic gets.
+void DescribeMultiAgent(const std::string& id,
+                        const std::vector<std::string>& option_words,
+                        bool json) {
+  auto env = MakeMultiAgentOrFail(id, ParseOptions(option_words));
+  nlohmann::json agents = nlohmann::json::array();
+  for (int i = 0; i < env->num_agents(); ++i) {
+    const Space& obs = env->observation_space(i);
+    const Space& act = env->action_space(i);
+    nlohmann::json agent = {{"agent", i},
+                            {"obs_dim", obs.dim()},
+                            {"obs_dtype", envs::ToString(obs.dtype())},
+                            {"act_dim", act.dim()},
+                            {"act_dtype", envs::ToString(act.dtype())}};
+    if (act.is_discrete()) agent["discrete_actions"] = act.n();
+    agents.push_back(agent);
+  }
+  nlohmann::json out = {{"id", env->id()},
+                        {"family", "mpe"},
+                        {"multi_agent", true},
+                        {"num_agents", env->num_agents()},
+                        {"agents", agents},
+                        {"state_dim", env->state_space().dim()},
+                        {"state_dtype", envs::ToString(env->state_space().dtype())},
+                        {"state", "the agents' observations concatenated in agent order"},
+                        {"horizon", env->horizon()}};
+  if (const auto* spread = dynamic_cast<const envs::SimpleSpread*>(env.get())) {
+    out["dt"] = envs::SimpleSpread::kDt;
+    out["num_landmarks"] = spread->num_landmarks();
+    out["shared_reward"] = spread->options().variant == envs::SimpleSpreadOptions::Variant::kMappo;
+  }
+  if (json) {
+    std::cout << out.dump(2) << "\n";
+    return;
+  }
+  for (const auto& [key, value] : out.items()) {
+    if (key == "agents") continue;
+    std::cout << fmt::format("{:<18} {}\n", key, value.dump());
+  }
+  for (const nlohmann::json& agent : agents)
+    std::cout << fmt::format("agent {:<12} obs {} {}, action {}\n", agent["agent"].dump(),
+                             agent["obs_dim"].dump(), agent["obs_dtype"].get<std::string>(),
+                             agent.contains("discrete_actions")
+                                 ? fmt::format("Discrete({})", agent["discrete_actions"].dump())
+                                 : agent["act_dim"].dump());
+}
+
 void Describe(const std::string& id, const std::vector<std::string>& option_words, bool json) {
+  if (envs::IsMultiAgentId(id)) {
+    DescribeMultiAgent(id, option_words, json);
+    return;
+  }
   auto env = MakeOrFail(id, ParseOptions(option_words));
   const Space& act = env->action_space();
   nlohmann::json out = {{"id", env->id()},
@@ -242,6 +307,201 @@ std::vector<Eigen::VectorXd> ReadActions(const std::string& path, const Space& s
   return actions;
 }
 
+// The actions of --actions FILE for a multi-agent task: one line per step holding every agent's
+// action in agent order, comma-separated (N integers for N Discrete agents). A malformed line or an
+// action outside an agent's space is a usage error naming the line, the agent and its text.
+std::vector<std::vector<Eigen::VectorXd>> ReadMultiAgentActions(const std::string& path,
+                                                                const envs::MultiAgentEnv& env) {
+  std::ifstream in(path);
+  if (!in) Fail(fmt::format("--actions: cannot open '{}'", path), cli::kExitUsage);
+  int total = 0;
+  for (int i = 0; i < env.num_agents(); ++i) total += env.action_space(i).dim();
+  std::vector<std::vector<Eigen::VectorXd>> steps;
+  int line_number = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++line_number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const auto bad = [&](const std::string& problem) {
+      Fail(fmt::format("--actions {} line {}: {} (got '{}')", path, line_number, problem, line),
+           cli::kExitUsage);
+    };
+    std::vector<double> values;
+    std::size_t start = 0;
+    while (true) {
+      const std::size_t comma = line.find(',', start);
+      const std::string word =
+          line.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+      std::size_t used = 0;
+      double v = 0.0;
+      try {
+        v = std::stod(word, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || word.find_first_not_of(" \t", used) != std::string::npos)
+        bad(fmt::format("'{}' is not a number", word));
+      if (!std::isfinite(v)) bad(fmt::format("'{}' is not finite", word));
+      values.push_back(v);
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+    if (static_cast<int>(values.size()) != total)
+      bad(fmt::format("expected {} value(s), the {} agents' actions in agent order, found {}",
+                      total, env.num_agents(), values.size()));
+    std::vector<Eigen::VectorXd> actions;
+    int k = 0;
+    for (int i = 0; i < env.num_agents(); ++i) {
+      const Space& space = env.action_space(i);
+      const Eigen::VectorXd a = Eigen::Map<const Eigen::VectorXd>(values.data() + k, space.dim());
+      k += space.dim();
+      if (space.is_discrete() && !space.Contains(a))
+        bad(fmt::format("agent {}: expected an integer action in [0, {})", i, space.n()));
+      if (!space.is_discrete())
+        for (int c = 0; c < space.dim(); ++c)
+          if (a(c) < space.low()(c) || a(c) > space.high()(c))
+            bad(fmt::format("agent {}: coordinate {} = {} is outside the action space {}", i, c,
+                            FormatNumber(a(c)), space.ToString()));
+      actions.push_back(a);
+    }
+    steps.push_back(std::move(actions));
+  }
+  if (steps.empty()) Fail(fmt::format("--actions {}: no actions", path), cli::kExitUsage);
+  return steps;
+}
+
+// `mnemo env rollout` for a multi-agent task. Episode k is reset with seed S + k and ends when the
+// team is done (or after --max-steps). The CSV has one row per step: episode, step, reward (the
+// mean over the agents: the shared reward itself for a collaborative task, MAPPO's
+// average_episode_rewards per step), terminated, truncated, reward_0 … reward_{N−1} (what each
+// agent received), action_<i> (action_<i>_<c> for a Box), obs_<i>_<k>.
+void RolloutMultiAgent(const RolloutArgs& args, int episodes) {
+  if (args.policy != "random" && args.policy != "zero")
+    Fail(fmt::format("--policy: '{}' is not available for the multi-agent task {}; valid: random, "
+                     "zero",
+                     args.policy, args.id),
+         cli::kExitUsage);
+  auto env = MakeMultiAgentOrFail(args.id, ParseOptions(args.options));
+  const int n = env->num_agents();
+  const bool replay = !args.actions_path.empty();
+  std::vector<std::vector<Eigen::VectorXd>> recorded;
+  if (replay) {
+    recorded = ReadMultiAgentActions(args.actions_path, *env);
+    if (!args.episodes_given)
+      episodes =
+          static_cast<int>(std::min<std::size_t>(recorded.size(), std::numeric_limits<int>::max()));
+    if (args.seed >
+        std::numeric_limits<std::uint64_t>::max() - static_cast<std::uint64_t>(episodes - 1))
+      Fail(fmt::format("--seed: S + (episodes - 1) must be at most {} (got S = {})",
+                       std::numeric_limits<std::uint64_t>::max(), args.seed),
+           cli::kExitUsage);
+  }
+  Rng policy_rng(args.seed ^ 0x9E3779B97F4A7C15ULL);
+  const auto policy_action = [&](int agent) {
+    const Space& act = env->action_space(agent);
+    Eigen::VectorXd a = Eigen::VectorXd::Zero(act.dim());
+    if (args.policy == "zero") return a;
+    if (act.is_discrete()) {
+      a(0) = static_cast<double>(policy_rng.Below(static_cast<std::uint64_t>(act.n())));
+    } else {
+      for (int c = 0; c < act.dim(); ++c)
+        a(c) = RoundToFloat32(policy_rng.Uniform(act.low()(c), act.high()(c)));
+    }
+    return a;
+  };
+  std::optional<cli::OutputFile> csv_file;
+  std::ostream& report = args.csv_path == "-" ? std::cerr : std::cout;
+  if (!args.csv_path.empty()) {
+    try {
+      csv_file.emplace(cli::ResolveOutput("--csv", args.csv_path));
+    } catch (const cli::FileError& e) {
+      Fail(fmt::format("mnemo env rollout: {}", e.what()), cli::kExitUsage);
+    }
+    std::ostream& csv = csv_file->stream();
+    csv << "episode,step,reward,terminated,truncated";
+    for (int i = 0; i < n; ++i) csv << ",reward_" << i;
+    for (int i = 0; i < n; ++i) {
+      const int dim = env->action_space(i).dim();
+      for (int c = 0; c < dim; ++c)
+        csv << ",action_" << i << (dim > 1 ? "_" + std::to_string(c) : "");
+    }
+    for (int i = 0; i < n; ++i)
+      for (int k = 0; k < env->observation_space(i).dim(); ++k) csv << ",obs_" << i << "_" << k;
+    csv << "\n";
+  }
+  if (replay)
+    report << fmt::format("{} agents={} actions={} ({} steps) episodes<={} seed={}\n", env->id(), n,
+                          args.actions_path, recorded.size(), episodes, args.seed);
+  else
+    report << fmt::format("{} agents={} policy={} episodes={} seed={}\n", env->id(), n, args.policy,
+                          episodes, args.seed);
+  report << fmt::format("{:>7} {:>14} {:>7} {:>10}\n", "episode", "return", "length", "ending");
+  std::size_t next_action = 0;
+  double return_sum = 0.0, length_sum = 0.0;
+  int episodes_run = 0;
+  try {
+    for (int k = 0; k < episodes && (!replay || next_action < recorded.size()); ++k) {
+      env->Reset(args.seed + static_cast<std::uint64_t>(k));
+      double episode_return = 0.0;
+      int length = 0;
+      envs::MultiAgentStepResult r;
+      bool cut = false, used_up = false;
+      do {
+        if (length == args.max_steps) {
+          cut = true;
+          break;
+        }
+        if (replay && next_action == recorded.size()) {
+          used_up = true;
+          break;
+        }
+        std::vector<Eigen::VectorXd> actions;
+        if (replay) {
+          actions = recorded[next_action++];
+        } else {
+          for (int i = 0; i < n; ++i) actions.push_back(policy_action(i));
+        }
+        r = env->Step(actions);
+        // The mean over the agents; exactly the shared reward when every agent receives it.
+        const bool shared = (r.rewards.array() == r.rewards(0)).all();
+        const double reward = shared ? r.rewards(0) : r.rewards.mean();
+        episode_return += reward;
+        ++length;
+        if (csv_file) {
+          std::ostream& csv = csv_file->stream();
+          csv << k << "," << length << "," << fmt::format("{:.17g}", reward) << "," << r.terminated
+              << "," << (r.truncated || (!r.terminated && length == args.max_steps));
+          for (int i = 0; i < n; ++i) csv << "," << fmt::format("{:.17g}", r.rewards(i));
+          for (const Eigen::VectorXd& a : actions)
+            for (int c = 0; c < a.size(); ++c) csv << "," << fmt::format("{:.9g}", a(c));
+          for (const Eigen::VectorXd& o : r.observations)
+            for (int c = 0; c < o.size(); ++c) csv << "," << fmt::format("{:.17g}", o(c));
+          csv << "\n";
+        }
+      } while (!r.done());
+      if (csv_file && !csv_file->good()) csv_file->Commit();  // throws the write error
+      report << fmt::format("{:>7} {:>14.4f} {:>7} {:>10}\n", k, episode_return, length,
+                            cut            ? "max-steps"
+                            : used_up      ? "actions-end"
+                            : r.terminated ? "terminated"
+                                           : "truncated");
+      return_sum += episode_return;
+      length_sum += length;
+      ++episodes_run;
+    }
+    if (csv_file) csv_file->Commit();
+  } catch (const cli::FileError& e) {
+    Fail(fmt::format("mnemo env rollout: {}", e.what()), cli::kExitFailure);
+  } catch (const std::exception& e) {
+    Fail(std::string("rollout failed: ") + e.what(), cli::kExitFailure);
+  }
+  if (replay && next_action < recorded.size())
+    std::cerr << fmt::format(
+        "note: {} of the {} action lines of {} were not used (--episodes {})\n",
+        recorded.size() - next_action, recorded.size(), args.actions_path, episodes);
+  report << fmt::format("mean return {:.4f}  mean length {:.1f}  over {} episodes\n",
+                        return_sum / episodes_run, length_sum / episodes_run, episodes_run);
+}
+
 void Rollout(const RolloutArgs& args) {
   if (args.episodes < 1)
     Fail(fmt::format("--episodes: must be at least 1 (got {})", args.episodes), cli::kExitUsage);
@@ -257,6 +517,10 @@ void Rollout(const RolloutArgs& args) {
            cli::kExitUsage);
   };
   check_seed(args.episodes);
+  if (envs::IsMultiAgentId(args.id)) {
+    RolloutMultiAgent(args, args.episodes);
+    return;
+  }
   if (args.policy != "random" && args.policy != "zero" && args.policy != "heuristic")
     Fail(fmt::format("--policy: unknown policy '{}'; valid: random, zero, heuristic", args.policy),
          cli::kExitUsage);
