@@ -149,26 +149,11 @@ TEST(MinatarAsterix, GoldenResetHash) {
 }
 
 TEST(MinatarAsterix, GoldenProtocolA) {
-  struct Golden {
-    std::uint32_t seed;
-    MinatarEpisode e1, e2;
-  };
-  const std::vector<Golden> golden = {
-      {0, {47, 0, 224, 0xda39918a9c6f6385ull, 4}, {86, 2, 559, 0x9a971679a249bdfcull, 4}},
-      {1, {81, 1, 560, 0xb9b709178b30250bull, 1}, {53, 0, 284, 0x9822d120b8708d17ull, 2}},
-      {2, {91, 0, 662, 0x15af60018f327093ull, 3}, {101, 1, 748, 0x199bcb6839e217ebull, 2}}};
-  for (const Golden& g : golden) {
-    const std::vector<MinatarEpisode> got = MinatarProtocolA("MinAtar/Asterix-v0", g.seed);
-    for (int k = 0; k < 2; ++k) {
-      const MinatarEpisode& want = k == 0 ? g.e1 : g.e2;
-      SCOPED_TRACE("seed " + std::to_string(g.seed) + " episode " + std::to_string(k + 1));
-      EXPECT_EQ(got[k].length, want.length);
-      EXPECT_EQ(got[k].ret, want.ret);
-      EXPECT_EQ(got[k].bits, want.bits);
-      EXPECT_EQ(got[k].hash, want.hash);
-      EXPECT_EQ(got[k].last_action, want.last_action);
-    }
-  }
+  ExpectMinatarProtocolA(
+      "MinAtar/Asterix-v0",
+      {{0, {47, 0, 224, 0xda39918a9c6f6385ull, 4}, {86, 2, 559, 0x9a971679a249bdfcull, 4}},
+       {1, {81, 1, 560, 0xb9b709178b30250bull, 1}, {53, 0, 284, 0x9822d120b8708d17ull, 2}},
+       {2, {91, 0, 662, 0x15af60018f327093ull, 3}, {101, 1, 748, 0x199bcb6839e217ebull, 2}}});
 }
 
 TEST(MinatarAsterix, GoldenProtocolB) {

@@ -186,26 +186,11 @@ TEST(MinatarBreakout, GoldenResetHash) {
 }
 
 TEST(MinatarBreakout, GoldenProtocolA) {
-  struct Golden {
-    std::uint32_t seed;
-    MinatarEpisode e1, e2;
-  };
-  const std::vector<Golden> golden = {
-      {0, {16, 1, 555, 0xa1cb026834e52ff6ull, 5}, {6, 0, 231, 0xb19fd6807077833eull, 2}},
-      {1, {38, 3, 1236, 0x433986174d12aebdull, 0}, {6, 0, 231, 0xef36d4c73a60043aull, 5}},
-      {2, {6, 0, 231, 0x675b353b37abfcaeull, 4}, {16, 1, 555, 0x483e0e65f4abff5aull, 1}}};
-  for (const Golden& g : golden) {
-    const std::vector<MinatarEpisode> got = MinatarProtocolA("MinAtar/Breakout-v0", g.seed);
-    for (int k = 0; k < 2; ++k) {
-      const MinatarEpisode& want = k == 0 ? g.e1 : g.e2;
-      SCOPED_TRACE("seed " + std::to_string(g.seed) + " episode " + std::to_string(k + 1));
-      EXPECT_EQ(got[k].length, want.length);
-      EXPECT_EQ(got[k].ret, want.ret);
-      EXPECT_EQ(got[k].bits, want.bits);
-      EXPECT_EQ(got[k].hash, want.hash);
-      EXPECT_EQ(got[k].last_action, want.last_action);
-    }
-  }
+  ExpectMinatarProtocolA(
+      "MinAtar/Breakout-v0",
+      {{0, {16, 1, 555, 0xa1cb026834e52ff6ull, 5}, {6, 0, 231, 0xb19fd6807077833eull, 2}},
+       {1, {38, 3, 1236, 0x433986174d12aebdull, 0}, {6, 0, 231, 0xef36d4c73a60043aull, 5}},
+       {2, {6, 0, 231, 0x675b353b37abfcaeull, 4}, {16, 1, 555, 0x483e0e65f4abff5aull, 1}}});
 }
 
 TEST(MinatarBreakout, GoldenProtocolB) {

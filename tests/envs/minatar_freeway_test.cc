@@ -126,26 +126,13 @@ TEST(MinatarFreeway, GoldenResetHash) {
 }
 
 TEST(MinatarFreeway, GoldenProtocolA) {
-  struct Golden {
-    std::uint32_t seed;
-    MinatarEpisode e1, e2;
-  };
-  const std::vector<Golden> golden = {
-      {0, {2501, 0, 42534, 0xf1e6e8cffe169569ull, 4}, {2501, 1, 42534, 0x57e42245c7a37015ull, 1}},
-      {1, {2501, 0, 42534, 0xeba8dff380e1bda5ull, 1}, {2501, 0, 42534, 0x716a37f7a8bc3121ull, 5}},
-      {2, {2501, 1, 42534, 0x83c0277605847f85ull, 2}, {2501, 0, 42534, 0xd2824caeb0c39f7dull, 4}}};
-  for (const Golden& g : golden) {
-    const std::vector<MinatarEpisode> got = MinatarProtocolA("MinAtar/Freeway-v0", g.seed);
-    for (int k = 0; k < 2; ++k) {
-      const MinatarEpisode& want = k == 0 ? g.e1 : g.e2;
-      SCOPED_TRACE("seed " + std::to_string(g.seed) + " episode " + std::to_string(k + 1));
-      EXPECT_EQ(got[k].length, want.length);
-      EXPECT_EQ(got[k].ret, want.ret);
-      EXPECT_EQ(got[k].bits, want.bits);
-      EXPECT_EQ(got[k].hash, want.hash);
-      EXPECT_EQ(got[k].last_action, want.last_action);
-    }
-  }
+  ExpectMinatarProtocolA(
+      "MinAtar/Freeway-v0",
+      {{0, {2501, 0, 42534, 0xf1e6e8cffe169569ull, 4}, {2501, 1, 42534, 0x57e42245c7a37015ull, 1}},
+       {1, {2501, 0, 42534, 0xeba8dff380e1bda5ull, 1}, {2501, 0, 42534, 0x716a37f7a8bc3121ull, 5}},
+       {2,
+        {2501, 1, 42534, 0x83c0277605847f85ull, 2},
+        {2501, 0, 42534, 0xd2824caeb0c39f7dull, 4}}});
 }
 
 }  // namespace

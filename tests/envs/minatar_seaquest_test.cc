@@ -195,26 +195,11 @@ TEST(MinatarSeaquest, GoldenResetHash) {
 }
 
 TEST(MinatarSeaquest, GoldenProtocolA) {
-  struct Golden {
-    std::uint32_t seed;
-    MinatarEpisode e1, e2;
-  };
-  const std::vector<Golden> golden = {
-      {0, {94, 0, 1416, 0x83676ae14acef685ull, 2}, {94, 1, 1354, 0xa2e8c55a0608f887ull, 1}},
-      {1, {85, 0, 1314, 0x1503cf3a116483bdull, 0}, {105, 1, 1604, 0xe9205c4e125abc55ull, 2}},
-      {2, {12, 0, 151, 0x8c206b185a1407d6ull, 2}, {33, 0, 430, 0xfd84711776f7c659ull, 2}}};
-  for (const Golden& g : golden) {
-    const std::vector<MinatarEpisode> got = MinatarProtocolA("MinAtar/Seaquest-v0", g.seed);
-    for (int k = 0; k < 2; ++k) {
-      const MinatarEpisode& want = k == 0 ? g.e1 : g.e2;
-      SCOPED_TRACE("seed " + std::to_string(g.seed) + " episode " + std::to_string(k + 1));
-      EXPECT_EQ(got[k].length, want.length);
-      EXPECT_EQ(got[k].ret, want.ret);
-      EXPECT_EQ(got[k].bits, want.bits);
-      EXPECT_EQ(got[k].hash, want.hash);
-      EXPECT_EQ(got[k].last_action, want.last_action);
-    }
-  }
+  ExpectMinatarProtocolA(
+      "MinAtar/Seaquest-v0",
+      {{0, {94, 0, 1416, 0x83676ae14acef685ull, 2}, {94, 1, 1354, 0xa2e8c55a0608f887ull, 1}},
+       {1, {85, 0, 1314, 0x1503cf3a116483bdull, 0}, {105, 1, 1604, 0xe9205c4e125abc55ull, 2}},
+       {2, {12, 0, 151, 0x8c206b185a1407d6ull, 2}, {33, 0, 430, 0xfd84711776f7c659ull, 2}}});
 }
 
 TEST(MinatarSeaquest, GoldenProtocolB) {

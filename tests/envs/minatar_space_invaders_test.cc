@@ -164,26 +164,11 @@ TEST(MinatarSpaceInvaders, GoldenResetHash) {
 }
 
 TEST(MinatarSpaceInvaders, GoldenProtocolA) {
-  struct Golden {
-    std::uint32_t seed;
-    MinatarEpisode e1, e2;
-  };
-  const std::vector<Golden> golden = {
-      {0, {46, 3, 2233, 0xd79bbe4eeffcda52ull, 0}, {107, 7, 4979, 0x003dd4d6d13a564eull, 2}},
-      {1, {17, 2, 871, 0xc11e2b7b0802009eull, 0}, {27, 3, 1322, 0x610b488c2b834439ull, 5}},
-      {2, {17, 1, 889, 0x846adf7d5cb02dd6ull, 3}, {56, 6, 2466, 0x90793cada8d51861ull, 0}}};
-  for (const Golden& g : golden) {
-    const std::vector<MinatarEpisode> got = MinatarProtocolA("MinAtar/SpaceInvaders-v0", g.seed);
-    for (int k = 0; k < 2; ++k) {
-      const MinatarEpisode& want = k == 0 ? g.e1 : g.e2;
-      SCOPED_TRACE("seed " + std::to_string(g.seed) + " episode " + std::to_string(k + 1));
-      EXPECT_EQ(got[k].length, want.length);
-      EXPECT_EQ(got[k].ret, want.ret);
-      EXPECT_EQ(got[k].bits, want.bits);
-      EXPECT_EQ(got[k].hash, want.hash);
-      EXPECT_EQ(got[k].last_action, want.last_action);
-    }
-  }
+  ExpectMinatarProtocolA(
+      "MinAtar/SpaceInvaders-v0",
+      {{0, {46, 3, 2233, 0xd79bbe4eeffcda52ull, 0}, {107, 7, 4979, 0x003dd4d6d13a564eull, 2}},
+       {1, {17, 2, 871, 0xc11e2b7b0802009eull, 0}, {27, 3, 1322, 0x610b488c2b834439ull, 5}},
+       {2, {17, 1, 889, 0x846adf7d5cb02dd6ull, 3}, {56, 6, 2466, 0x90793cada8d51861ull, 0}}});
 }
 
 TEST(MinatarSpaceInvaders, GoldenProtocolB) {

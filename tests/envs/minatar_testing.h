@@ -80,6 +80,30 @@ inline std::vector<MinatarEpisode> MinatarProtocolA(const std::string& id, std::
   return episodes;
 }
 
+// The spec's protocol A row of one seed: its two episodes.
+struct MinatarGoldenA {
+  std::uint32_t seed;
+  MinatarEpisode e1, e2;
+};
+
+// Runs protocol A for every row of `golden` and expects each episode's length, return, set bits,
+// hash and last action.
+inline void ExpectMinatarProtocolA(const std::string& id,
+                                   const std::vector<MinatarGoldenA>& golden) {
+  for (const MinatarGoldenA& g : golden) {
+    const std::vector<MinatarEpisode> got = MinatarProtocolA(id, g.seed);
+    for (int k = 0; k < 2; ++k) {
+      const MinatarEpisode& want = k == 0 ? g.e1 : g.e2;
+      SCOPED_TRACE(id + " seed " + std::to_string(g.seed) + " episode " + std::to_string(k + 1));
+      EXPECT_EQ(got[k].length, want.length);
+      EXPECT_EQ(got[k].ret, want.ret);
+      EXPECT_EQ(got[k].bits, want.bits);
+      EXPECT_EQ(got[k].hash, want.hash);
+      EXPECT_EQ(got[k].last_action, want.last_action);
+    }
+  }
+}
+
 struct MinatarTotals {
   long steps = 0;
   long ret = 0;
