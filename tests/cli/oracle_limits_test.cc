@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -225,6 +226,13 @@ LimitsChild LimitsRunMnemo(const std::string& input, const std::string& output) 
     if (in < 0 || out < 0) _exit(126);
     dup2(in, STDIN_FILENO);
     dup2(out, STDOUT_FILENO);
+    // Under ASan, freed buffers stay in its quarantine (to catch uses after free), so the peak
+    // RSS would count every buffer the line reader ever outgrew; without the quarantine it
+    // measures what the program holds. Other builds ignore ASAN_OPTIONS.
+    const char* asan = std::getenv("ASAN_OPTIONS");
+    const std::string options = std::string(asan != nullptr ? asan : "") +
+                                (asan != nullptr ? ":" : "") + "quarantine_size_mb=0";
+    setenv("ASAN_OPTIONS", options.c_str(), 1);
     execl(exe.c_str(), exe.c_str(), "oracle", static_cast<char*>(nullptr));
     _exit(127);
   }
@@ -284,9 +292,9 @@ TEST(OracleLimitsBinary, LinesBeyondTheCapAreRefusedInBoundedMemory) {
     EXPECT_EQ(lines[i], baseline.out.substr(0, baseline.out.size() - 1));
     EXPECT_TRUE(Json::parse(lines[i]).at("ok").get<bool>()) << lines[i];
   }
-  // At most one cap is ever held (plus a read chunk, and under ASan the quarantined buffers the
-  // line outgrew, up to one more cap); holding the 4-cap line whole would take 4 caps: the peak
-  // must stay within 3 caps of the baseline run's.
+  // At most one cap is ever held (plus a read chunk and the buffers the line outgrew on its way
+  // to one cap); holding the 4-cap line whole would take 4 caps: the peak must stay within 3
+  // caps of the baseline run's (under ASan with its quarantine off, see LimitsRunMnemo).
   const long limit_kib = baseline.max_rss_kib + static_cast<long>(3 * kMaxLineBytes / 1024);
   EXPECT_LT(big.max_rss_kib, limit_kib)
       << "baseline " << baseline.max_rss_kib << " KiB, line of " << huge / 1024 << " KiB";
