@@ -255,6 +255,33 @@ struct RolloutArgs {
   bool episodes_given = false;  // --episodes on the command line (with --actions: else unbounded)
 };
 
+// The comma-separated numbers of one --actions line; `bad(problem)` reports a word that is not a
+// finite number (and does not return).
+template <class Bad>
+std::vector<double> ParseActionValues(const std::string& line, const Bad& bad) {
+  std::vector<double> values;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = line.find(',', start);
+    const std::string word =
+        line.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(word, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || word.find_first_not_of(" \t", used) != std::string::npos)
+      bad(fmt::format("'{}' is not a number", word));
+    if (!std::isfinite(v)) bad(fmt::format("'{}' is not finite", word));
+    values.push_back(v);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return values;
+}
+
 // The actions of --actions FILE: one per line, an integer for a Discrete space, DIM
 // comma-separated numbers for a Box. A malformed line, or an action outside the space (a Box's
 // bounds included), is a usage error naming the line and its text.
@@ -270,26 +297,7 @@ std::vector<Eigen::VectorXd> ReadActions(const std::string& path, const Space& s
       Fail(fmt::format("--actions {} line {}: {} (got '{}')", path, line_number, problem, line),
            cli::kExitUsage);
     };
-    std::vector<double> values;
-    std::size_t start = 0;
-    while (true) {
-      const std::size_t comma = line.find(',', start);
-      const std::string word =
-          line.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-      std::size_t used = 0;
-      double v = 0.0;
-      try {
-        v = std::stod(word, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used == 0 || word.find_first_not_of(" \t", used) != std::string::npos)
-        bad(fmt::format("'{}' is not a number", word));
-      if (!std::isfinite(v)) bad(fmt::format("'{}' is not finite", word));
-      values.push_back(v);
-      if (comma == std::string::npos) break;
-      start = comma + 1;
-    }
+    const std::vector<double> values = ParseActionValues(line, bad);
     if (static_cast<int>(values.size()) != space.dim())
       bad(fmt::format("expected {} value(s), one per action coordinate, found {}", space.dim(),
                       values.size()));
@@ -325,26 +333,7 @@ std::vector<std::vector<Eigen::VectorXd>> ReadMultiAgentActions(const std::strin
       Fail(fmt::format("--actions {} line {}: {} (got '{}')", path, line_number, problem, line),
            cli::kExitUsage);
     };
-    std::vector<double> values;
-    std::size_t start = 0;
-    while (true) {
-      const std::size_t comma = line.find(',', start);
-      const std::string word =
-          line.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-      std::size_t used = 0;
-      double v = 0.0;
-      try {
-        v = std::stod(word, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used == 0 || word.find_first_not_of(" \t", used) != std::string::npos)
-        bad(fmt::format("'{}' is not a number", word));
-      if (!std::isfinite(v)) bad(fmt::format("'{}' is not finite", word));
-      values.push_back(v);
-      if (comma == std::string::npos) break;
-      start = comma + 1;
-    }
+    const std::vector<double> values = ParseActionValues(line, bad);
     if (static_cast<int>(values.size()) != total)
       bad(fmt::format("expected {} value(s), the {} agents' actions in agent order, found {}",
                       total, env.num_agents(), values.size()));
