@@ -128,16 +128,8 @@ Json FastSimilarity(const Json& request) {
 }
 
 Json FastRetrieve(const Json& request) {
-  const Eigen::VectorXd query = ReadVector(request, "query");
-  const RetrievalOptions options = ReadRetrievalOptions(request, query.size());
-
-  const Eigen::MatrixXd keys = ReadKeys(request, query.size());
-  RequireAttentionWithinLimits(options.similarity, keys.rows());
-  const Eigen::MatrixXd values = ReadMatrix(request, "values");
-  if (keys.rows() > 0 || values.rows() > 0)
-    RequireRows(values, keys.rows(), "values", "one per row of keys");
-
-  const FastRetrieval result = RetrieveOne(query, keys, values, options);
+  const RetrievalRequest r = ReadRetrievalRequest(request);
+  const FastRetrieval result = RetrieveOne(r.query, r.keys, r.values, r.options);
   Json response = Json::object();
   response["indices"] = ToJson(result.indices);
   response["scores"] = ToJson(result.scores);

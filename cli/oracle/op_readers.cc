@@ -103,4 +103,16 @@ RetrievalOptions ReadRetrievalOptions(const Json& request, Eigen::Index state_di
   return options;
 }
 
+RetrievalRequest ReadRetrievalRequest(const Json& request) {
+  RetrievalRequest r;
+  r.query = ReadVector(request, "query");
+  r.options = ReadRetrievalOptions(request, r.query.size());
+  r.keys = ReadKeys(request, r.query.size());
+  RequireAttentionWithinLimits(r.options.similarity, r.keys.rows());
+  r.values = ReadMatrix(request, "values");
+  if (r.keys.rows() > 0 || r.values.rows() > 0)
+    RequireRows(r.values, r.keys.rows(), "values", "one per row of keys");
+  return r;
+}
+
 }  // namespace mnemo::oracle

@@ -47,6 +47,15 @@ void RequireAttentionWithinLimits(const SimilarityOptions& options, Eigen::Index
 // ignore one of them).
 RetrievalOptions ReadRetrievalOptions(const Json& request, Eigen::Index state_dim);
 
+// retrieve's whole request: the query, the options, the keys and one value row per key (the
+// attention work limit checked).
+struct RetrievalRequest {
+  Eigen::VectorXd query;
+  RetrievalOptions options;
+  Eigen::MatrixXd keys, values;
+};
+RetrievalRequest ReadRetrievalRequest(const Json& request);
+
 // The trace's keys s_1..s_m as rows; an empty array is an empty trace of the query's dimension.
 Eigen::MatrixXd ReadKeys(const Json& request, Eigen::Index state_dim);
 

@@ -103,16 +103,8 @@ Json Similarity(const Json& request) {
 
 // Top-k neighbours, their weights and the aggregate Σ w_i ξ_i (eq. 14, 20, 21, 58, 60).
 Json Retrieve(const Json& request) {
-  const Eigen::VectorXd query = ReadVector(request, "query");
-  const RetrievalOptions options = ReadRetrievalOptions(request, query.size());
-
-  const Eigen::MatrixXd keys = ReadKeys(request, query.size());
-  RequireAttentionWithinLimits(options.similarity, keys.rows());
-  Eigen::MatrixXd values = ReadMatrix(request, "values");
-  if (keys.rows() > 0 || values.rows() > 0)
-    RequireRows(values, keys.rows(), "values", "one per row of keys");
-
-  const RetrievalResult result = Retrieve(query, keys, values, options);
+  const RetrievalRequest r = ReadRetrievalRequest(request);
+  const RetrievalResult result = Retrieve(r.query, r.keys, r.values, r.options);
   Json response = Json::object();
   response["indices"] = ToJson(result.indices);
   response["scores"] = ToJson(result.scores);
