@@ -7,7 +7,8 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -213,25 +214,26 @@ TEST(CliOutput, InterruptedOracleLeavesNoTemporaryAndKeepsTheOldFile) {
   TempDir dir("interrupt");
   WriteFile(dir / "answers.jsonl", "previous answers\n");
   ASSERT_EQ(mkfifo((dir / "requests").c_str(), 0600), 0);
-  // Hold the FIFO open for writing and send nothing: the oracle waits for its first request with
-  // its temporary open, until the timeout sends SIGTERM.
-  std::atomic<bool> saw_temporary{false};
-  std::thread writer([&] {
-    const int fd = open((dir / "requests").c_str(), O_WRONLY);
-    usleep(400 * 1000);
+  // Hold the FIFO open for writing (O_RDWR does not wait for a reader) and send nothing: the oracle
+  // waits for its first request with its temporary open. SIGTERM goes once the temporary is there,
+  // however long the (sanitized, loaded) binary took to start.
+  const int fifo = open((dir / "requests").c_str(), O_RDWR);
+  ASSERT_GE(fifo, 0) << std::strerror(errno);
+  const auto temporary_exists = [&] {
     for (const std::string& name : Names(dir.path()))
-      if (name.rfind(".answers.jsonl.tmp", 0) == 0) saw_temporary = true;
-    usleep(1100 * 1000);
-    if (fd >= 0) close(fd);
-  });
+      if (name.rfind(".answers.jsonl.tmp", 0) == 0) return true;
+    return false;
+  };
   RunOptions options;
-  options.timeout_seconds = 0.7;
-  options.timeout_signal = SIGTERM;
+  options.timeout_seconds = 60.0;
+  options.interrupt_when = temporary_exists;
+  options.interrupt_signal = SIGTERM;
   const RunResult run =
       RunMnemo({"oracle", "--input", dir / "requests", "--output", dir / "answers.jsonl"}, options);
-  writer.join();
-  EXPECT_TRUE(saw_temporary) << "the oracle writes a regular file through a temporary";
-  EXPECT_TRUE(run.timed_out);
+  close(fifo);
+  EXPECT_TRUE(run.interrupted) << "the oracle writes a regular file through a temporary\n"
+                               << run.Describe();
+  EXPECT_FALSE(run.timed_out);
   EXPECT_EQ(run.signal, SIGTERM) << run.Describe();
   EXPECT_EQ(ReadFile(dir / "answers.jsonl"), "previous answers\n");
   EXPECT_EQ(Names(dir.path()), (std::vector<std::string>{"answers.jsonl", "requests"}));

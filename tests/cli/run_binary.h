@@ -11,10 +11,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -40,6 +42,11 @@ struct RunOptions {
   std::vector<std::string> unset_env;
   double timeout_seconds = 10.0;
   int timeout_signal = SIGKILL;  // sent to the process group on timeout (SIGKILL 2 s later)
+  // Polled every 20 ms while the child runs: the first time it returns true, interrupt_signal goes
+  // to the process group (an interruption at a moment the test observed, not after a guessed
+  // delay).
+  std::function<bool()> interrupt_when;
+  int interrupt_signal = SIGTERM;
 
   // Chainable setters: RunOptions().Timeout(5).Cwd(dir).
   RunOptions& Timeout(double seconds) {
@@ -68,6 +75,7 @@ struct RunResult {
   int exit_code = -1;  // when the process exited
   int signal = 0;      // when a signal ended it
   bool timed_out = false;
+  bool interrupted = false;  // interrupt_when fired and interrupt_signal was sent
   bool started = false;
   std::string out, err;
   double seconds = 0.0;
@@ -172,8 +180,13 @@ inline RunResult RunBinary(const std::string& exe,
       pfds[n] = {in_fd, POLLOUT, 0};
       index_of[n++] = 2;
     }
-    const int ms = static_cast<int>(
+    if (options.interrupt_when && !result.interrupted && options.interrupt_when()) {
+      kill(-pid, options.interrupt_signal);
+      result.interrupted = true;
+    }
+    int ms = static_cast<int>(
         std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now).count() + 1);
+    if (options.interrupt_when && !result.interrupted) ms = std::min(ms, 20);
     if (poll(pfds, n, ms) < 0 && errno != EINTR) break;
     for (int k = 0; k < n; ++k) {
       if (pfds[k].revents == 0) continue;
