@@ -31,6 +31,7 @@ add_subdirectory(reference)
 add_subdirectory(theory)
 add_subdirectory(envs)
 add_subdirectory(agents)
+add_subdirectory(experiments)
 add_subdirectory(cli)
 # The Python module over the oracle's ops (pybind11, built when Python and pybind11 are found).
 add_subdirectory(python)

@@ -28,7 +28,11 @@ file(GLOB _mnemo_env_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/env/*
 # `mnemo train` / `mnemo eval`: the training loop of agents/train/.
 file(GLOB _mnemo_train_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/train/*.cc)
 
-add_executable(mnemo main.cc ${_mnemo_audit_sources} ${_mnemo_env_sources} ${_mnemo_train_sources})
+# `mnemo experiment`: suites, runner and report of experiments/.
+file(GLOB _mnemo_experiment_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/experiment/*.cc)
+
+add_executable(mnemo main.cc ${_mnemo_audit_sources} ${_mnemo_env_sources} ${_mnemo_train_sources}
+               ${_mnemo_experiment_sources})
 # config.yaml of a training run records the revision the build was configured from.
 find_package(Git QUIET)
 set(MNEMO_GIT_REVISION "unknown")
@@ -39,7 +43,8 @@ if(GIT_FOUND AND EXISTS "${PROJECT_SOURCE_DIR}/.git")
 endif()
 set_source_files_properties(${_mnemo_train_sources} PROPERTIES
   COMPILE_DEFINITIONS "MNEMO_GIT_REVISION=\"${MNEMO_GIT_REVISION}\"")
-target_link_libraries(mnemo PRIVATE mnemo_oracle mnemo_cli_common mnemo::theory mnemo::envs mnemo::agents CLI11::CLI11 fmt::fmt
+target_link_libraries(mnemo PRIVATE mnemo_oracle mnemo_cli_common mnemo::theory mnemo::envs mnemo::agents
+                      mnemo::experiments CLI11::CLI11 fmt::fmt
                       spdlog::spdlog nlohmann_json::nlohmann_json)
 
 # `cmake --install`: the binary in <prefix>/bin, the MuJoCo assets in <prefix>/share/mnemo/mujoco

@@ -13,6 +13,7 @@
 #include "cli/common/args.h"
 #include "cli/common/output_file.h"
 #include "cli/env/command.h"
+#include "cli/experiment/command.h"
 #include "cli/oracle/command.h"
 #include "cli/oracle/oracle.h"
 #include "cli/train/command.h"
@@ -62,12 +63,12 @@ int main(int argc, char** argv) {
       "atomically when the work is done; '-' is standard output; devices and FIFOs are written\n"
       "directly.");
 
-  mnemo::audit::AddAuditCommand(app);     // mnemo audit
-  mnemo::envcli::AddEnvCommand(app);      // mnemo env
-  mnemo::oracle::AddOracleCommand(app);   // mnemo oracle
-  mnemo::traincli::AddTrainCommand(app);  // mnemo train
-  mnemo::traincli::AddEvalCommand(app);   // mnemo eval
-  // Planned: experiment (cli/experiment/).
+  mnemo::audit::AddAuditCommand(app);               // mnemo audit
+  mnemo::envcli::AddEnvCommand(app);                // mnemo env
+  mnemo::oracle::AddOracleCommand(app);             // mnemo oracle
+  mnemo::traincli::AddTrainCommand(app);            // mnemo train
+  mnemo::traincli::AddEvalCommand(app);             // mnemo eval
+  mnemo::experimentcli::AddExperimentCommand(app);  // mnemo experiment
 
   int code = Run(app, argc, argv);
   // Output lost on a full disk or a closed descriptor is an error, not a success.

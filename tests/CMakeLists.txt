@@ -73,6 +73,7 @@ if(MNEMO_SANITIZE STREQUAL "thread")
 endif()
 # Executables that link mnemo::envs only through another library see every id.
 add_subdirectory(link)
+mnemo_layer_tests(experiments LINKS mnemo::experiments)
 # The CLI tests run the real `mnemo` binary: build it first.
 mnemo_layer_tests(cli LINKS mnemo_oracle DEPENDS mnemo)
 # A unity build too: a helper of one test file must not share a name with another's.
