@@ -26,7 +26,9 @@ if(MNEMO_FUZZ)
   # no agents/ to build with clang. The fast backend is fuzzed by the replay only.
   add_executable(oracle_fuzzer oracle_fuzzer.cc reference_only_backend.cc
                  ${PROJECT_SOURCE_DIR}/cli/oracle/oracle.cc ${PROJECT_SOURCE_DIR}/cli/oracle/ops.cc
-                 ${PROJECT_SOURCE_DIR}/cli/oracle/json_io.cc)
+                 ${PROJECT_SOURCE_DIR}/cli/oracle/json_io.cc
+                 ${PROJECT_SOURCE_DIR}/cli/oracle/op_readers.cc
+                 ${PROJECT_SOURCE_DIR}/cli/oracle/version.cc)
   target_include_directories(oracle_fuzzer PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(oracle_fuzzer PRIVATE MNEMO_FUZZ_REFERENCE_ONLY
                                                    MNEMO_VERSION="${PROJECT_VERSION}")
