@@ -11,25 +11,8 @@
 namespace mnemo::envs {
 namespace {
 
-bool SameSpace(const Space& a, const Space& b) {
-  return a.kind() == b.kind() && a.dtype() == b.dtype() && a.n() == b.n() && a.dim() == b.dim() &&
-         a.low() == b.low() && a.high() == b.high();
-}
-
 std::string CopyField(int index) {
   return "VectorEnv copy " + std::to_string(index);
-}
-
-// Spins (with the pause hint) while `pending()` holds, at most some tens of microseconds: the next
-// step, or the other thread's last copy, is usually that close, and waking a sleeping thread costs
-// tens of microseconds on a virtual machine. Then the caller sleeps on its condition variable.
-template <class Pending>
-void SpinWhile(Pending pending) {
-  for (int i = 0; i < 2000 && pending(); ++i) {
-#if defined(__x86_64__)
-    __builtin_ia32_pause();
-#endif
-  }
 }
 
 }  // namespace
@@ -37,9 +20,7 @@ void SpinWhile(Pending pending) {
 VectorEnv::VectorEnv(int num_envs, const Factory& factory, const VectorEnvOptions& options) {
   if (num_envs <= 0)
     ThrowInvalid("VectorEnv.num_envs", "must be positive (got " + std::to_string(num_envs) + ")");
-  if (options.num_threads < 0)
-    ThrowInvalid("VectorEnv.num_threads",
-                 "must be >= 0 (got " + std::to_string(options.num_threads) + ")");
+  const int threads = ResolveThreadCount(options.num_threads, num_envs, "VectorEnv.num_threads");
   envs_.reserve(num_envs);
   for (int i = 0; i < num_envs; ++i) {
     std::unique_ptr<Env> env = factory(i);
@@ -52,31 +33,10 @@ VectorEnv::VectorEnv(int num_envs, const Factory& factory, const VectorEnvOption
                                      envs_[0]->action_space().ToString());
     envs_.push_back(std::move(env));
   }
-  claimed_ = std::make_unique<std::atomic<bool>[]>(static_cast<std::size_t>(num_envs));
-  const int hardware = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  num_threads_ = std::min(num_envs, options.num_threads == 0 ? hardware : options.num_threads);
-  workers_.reserve(num_threads_ - 1);
-  try {
-    for (int t = 1; t < num_threads_; ++t) workers_.emplace_back([this, t] { WorkerLoop(t); });
-  } catch (...) {  // std::thread failed to start: stop the ones that did, then report
-    StopWorkers();
-    throw;
-  }
+  pool_ = std::make_unique<CopyPool>(num_envs, threads);
 }
 
-void VectorEnv::StopWorkers() {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    stopping_.store(true, std::memory_order_release);
-  }
-  work_ready_.notify_all();
-  for (std::thread& worker : workers_) worker.join();
-  workers_.clear();
-}
-
-VectorEnv::~VectorEnv() {
-  StopWorkers();
-}
+VectorEnv::~VectorEnv() = default;
 
 Env& VectorEnv::env(int index) {
   if (index < 0 || index >= num_envs())
@@ -85,97 +45,13 @@ Env& VectorEnv::env(int index) {
   return *envs_[index];
 }
 
-// Runs the task on the copies of this thread's share, thread, thread + T, thread + 2T, … (T =
-// num_threads_), in that order, then on the copies of the other shares that nobody has taken yet,
-// from the back of each share. A copy mostly stays on its thread, so its simulator state stays
-// in that core's cache (handing every copy out dynamically moved them between cores each step:
-// ~15% of a HalfCheetah step on two threads); taking what is left keeps both threads busy when
-// one runs slower (on this VM one of the two virtual cores at times runs ~1/3 slower while both
-// are busy). Each copy is claimed once per step (claimed_), so it runs exactly once, and which
-// thread runs it does not change its result. Every exception is kept in its copy's slot, so a
-// task never leaves this loop early and every started generation completes.
-void VectorEnv::Drain(int thread) {
-  const int n = num_envs();
-  auto run = [&](int i) {
-    if (claimed_[i].exchange(true, std::memory_order_acq_rel)) return;  // taken already
-    try {
-      (*task_)(i);
-    } catch (...) {
-      (*errors_)[i] = std::current_exception();
-    }
-  };
-  for (int i = thread; i < n; i += num_threads_) run(i);
-  for (int k = 1; k < num_threads_; ++k) {
-    const int other = (thread + k) % num_threads_;
-    const int last = other + (n - 1 - other) / num_threads_ * num_threads_;  // its share's end
-    for (int i = last; i >= 0; i -= num_threads_) run(i);
-  }
-}
-
-void VectorEnv::WorkerLoop(int thread) {
-  std::uint64_t seen = 0;
-  auto idle = [&] {
-    return !stopping_.load(std::memory_order_acquire) &&
-           generation_.load(std::memory_order_acquire) == seen;
-  };
-  for (;;) {
-    SpinWhile(idle);
-    if (idle()) {
-      std::unique_lock<std::mutex> lock(mutex_);
-      work_ready_.wait(lock, [&] { return !idle(); });
-    }
-    if (stopping_.load(std::memory_order_acquire)) return;
-    seen = generation_.load(std::memory_order_acquire);  // task_, errors_ were set before it
-    Drain(thread);
-    if (busy_workers_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
-      std::lock_guard<std::mutex> lock(mutex_);  // so that the caller cannot miss the notify
-      work_done_.notify_one();
-    }
-  }
-}
-
-std::vector<std::exception_ptr> VectorEnv::RunOnPool(const std::function<void(int)>& task) {
-  std::vector<std::exception_ptr> errors(envs_.size());
-  task_ = &task;
-  errors_ = &errors;
-  for (int i = 0; i < num_envs(); ++i) claimed_[i].store(false, std::memory_order_relaxed);
-  busy_workers_.store(static_cast<int>(workers_.size()), std::memory_order_relaxed);
-  {
-    std::lock_guard<std::mutex> lock(mutex_);  // a worker about to sleep sees it or is notified
-    generation_.fetch_add(1, std::memory_order_release);  // publishes task_, errors_, counters
-  }
-  work_ready_.notify_all();
-  Drain(0);  // the calling thread works too
-  // The acquire load of the last decrement makes every worker's writes visible here.
-  auto busy = [&] { return busy_workers_.load(std::memory_order_acquire) != 0; };
-  SpinWhile(busy);
-  if (busy()) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    work_done_.wait(lock, [&] { return !busy(); });
-  }
-  task_ = nullptr;
-  errors_ = nullptr;
-  return errors;
-}
-
 void VectorEnv::RethrowWithIndex(int index, const std::exception_ptr& error) {
-  const std::string prefix = CopyField(index) + ": ";
-  try {
-    std::rethrow_exception(error);
-  } catch (const InvalidArgument& e) {
-    throw InvalidArgument(prefix + e.what());
-  } catch (const SimulationError& e) {
-    throw SimulationError(prefix + e.what());
-  } catch (const std::exception& e) {
-    throw std::runtime_error(prefix + e.what());
-  } catch (...) {
-    throw std::runtime_error(prefix + "unknown exception");
-  }
+  RethrowWithPrefix(CopyField(index), error);
 }
 
 Eigen::MatrixXd VectorEnv::Reset(std::optional<std::uint64_t> seed) {
   std::vector<Eigen::VectorXd> first(envs_.size());
-  const std::vector<std::exception_ptr> errors = RunOnPool([&](int i) {
+  const std::vector<std::exception_ptr> errors = pool_->Run([&](int i) {
     // Copy i gets seed + i (Gymnasium's convention); unseeded, its generator continues.
     first[i] = envs_[i]->Reset(seed ? std::optional<std::uint64_t>(*seed + i) : std::nullopt);
   });
@@ -218,7 +94,7 @@ VectorStepResult VectorEnv::Step(const Eigen::MatrixXd& actions) {
   std::vector<StepResult> steps(envs_.size());
   std::vector<std::optional<Eigen::VectorXd>> final_observation(envs_.size());
   std::vector<std::optional<Info>> final_info(envs_.size());
-  const std::vector<std::exception_ptr> errors = RunOnPool([&](int i) {
+  const std::vector<std::exception_ptr> errors = pool_->Run([&](int i) {
     StepResult& step = steps[i];
     step = envs_[i]->Step(actions.row(i).transpose());
     if (step.terminated || step.truncated) {  // same-step auto-reset

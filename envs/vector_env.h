@@ -21,8 +21,8 @@
 // the step's info. So a learner bootstraps a truncated transition from final_observation[i].
 //
 // Threads: num_threads = 0 means min(N, std::thread::hardware_concurrency()); any value is capped
-// at N. The calling thread is one of them: num_threads − 1 std::threads are started once, in the
-// constructor, and wait for work; thread t (the caller is t = 0) always steps copies t, t + T, ….
+// at N. The pool (envs/copy_pool.h) steps each copy exactly once per call, the calling thread
+// being one of its threads.
 //
 // Errors: the action matrix is checked first (shape, and every row against the copy's action
 // space): a bad row throws InvalidArgument "VectorEnv copy <i>: …" and no copy is stepped. An
@@ -34,17 +34,14 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <atomic>
-#include <condition_variable>
 #include <cstdint>
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <string>
-#include <thread>
 #include <vector>
 
+#include "envs/copy_pool.h"
 #include "envs/env.h"
 #include "envs/options.h"
 
@@ -76,7 +73,7 @@ class VectorEnv {
   VectorEnv& operator=(const VectorEnv&) = delete;
 
   int num_envs() const { return static_cast<int>(envs_.size()); }
-  int num_threads() const { return num_threads_; }
+  int num_threads() const { return pool_->num_threads(); }
   const Space& single_observation_space() const { return envs_[0]->observation_space(); }
   const Space& single_action_space() const { return envs_[0]->action_space(); }
   double dt() const { return envs_[0]->dt(); }
@@ -87,29 +84,11 @@ class VectorEnv {
   VectorStepResult Step(const Eigen::MatrixXd& actions);
 
  private:
-  // Runs task(i) for every copy on the pool; returns the exception of each copy (null if none).
-  std::vector<std::exception_ptr> RunOnPool(const std::function<void(int)>& task);
-  void WorkerLoop(int thread);
-  void StopWorkers();
-  void Drain(int thread);
   [[noreturn]] void RethrowWithIndex(int index, const std::exception_ptr& error);
 
   std::vector<std::unique_ptr<Env>> envs_;
-  int num_threads_ = 1;
   bool needs_reset_ = true;
-
-  // The pool: workers wait for a new generation (spinning briefly, then on work_ready_), run their
-  // own share of the copies, then take what is left of the others' shares (claimed_), and the
-  // last one to finish wakes the caller (work_done_).
-  std::vector<std::thread> workers_;
-  std::mutex mutex_;
-  std::condition_variable work_ready_, work_done_;
-  const std::function<void(int)>* task_ = nullptr;
-  std::vector<std::exception_ptr>* errors_ = nullptr;
-  std::unique_ptr<std::atomic<bool>[]> claimed_;  // per copy: a thread has taken it this step
-  std::atomic<int> busy_workers_{0};
-  std::atomic<std::uint64_t> generation_{0};
-  std::atomic<bool> stopping_{false};
+  std::unique_ptr<CopyPool> pool_;  // envs/copy_pool.h: who steps which copy
 };
 
 // N copies of Make(id, options) (each with its TimeLimit), as gymnasium.make_vec.

@@ -1,8 +1,8 @@
 // MultiAgentVectorEnv: M copies of a MultiAgentEnv stepped together on a fixed pool of threads, as
 // the MAPPO runner's SubprocVecEnv (specs/mpe-mappo.md §A7), with threads instead of processes.
-// Copy e is stepped by exactly one thread, copies share no mutable state, and thread t (the caller
-// is t = 0) always steps copies t, t + T, t + 2T, …, so the results are bit-identical to stepping
-// the copies one by one, for any thread count.
+// Copy e is stepped by exactly one thread (the pool of envs/copy_pool.h, shared with VectorEnv)
+// and copies share no mutable state, so the results are bit-identical to stepping the copies one
+// by one, for any thread count.
 //
 // Batches: per agent i, observations[i] is M × obs_dim(i) (row e = copy e); states M × state_dim
 // (the centralised state of each copy); rewards M × N; terminated / truncated one flag per copy
@@ -24,16 +24,14 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <condition_variable>
 #include <cstdint>
 #include <exception>
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <optional>
-#include <thread>
 #include <vector>
 
+#include "envs/copy_pool.h"
 #include "envs/mpe/multi_agent_env.h"
 
 namespace mnemo::envs {
@@ -67,7 +65,7 @@ class MultiAgentVectorEnv {
 
   int num_envs() const { return static_cast<int>(envs_.size()); }
   int num_agents() const { return envs_[0]->num_agents(); }
-  int num_threads() const { return num_threads_; }
+  int num_threads() const { return pool_->num_threads(); }
   MultiAgentEnv& env(int index);
 
   struct ResetResult {
@@ -78,24 +76,12 @@ class MultiAgentVectorEnv {
   MultiAgentVectorStepResult Step(const std::vector<Eigen::MatrixXd>& actions);
 
  private:
-  std::vector<std::exception_ptr> RunOnPool(const std::function<void(int)>& task);
-  void WorkerLoop(int thread);
-  void RunShare(int thread);
   [[noreturn]] void RethrowWithIndex(int index, const std::exception_ptr& error);
 
   std::vector<std::unique_ptr<MultiAgentEnv>> envs_;
   MultiAgentVectorEnvOptions options_;
-  int num_threads_ = 1;
   bool needs_reset_ = true;
-
-  std::vector<std::thread> workers_;
-  std::mutex mutex_;
-  std::condition_variable work_ready_, work_done_;
-  const std::function<void(int)>* task_ = nullptr;
-  std::vector<std::exception_ptr>* errors_ = nullptr;
-  std::uint64_t generation_ = 0;  // guarded by mutex_
-  int busy_workers_ = 0;          // guarded by mutex_
-  bool stopping_ = false;         // guarded by mutex_
+  std::unique_ptr<CopyPool> pool_;  // envs/copy_pool.h: who steps which copy
 };
 
 }  // namespace mnemo::envs
