@@ -14,6 +14,7 @@
 
 #include "core/errors.h"
 #include "envs/minatar/numpy_random.h"
+#include "tests/support/numpy_script.h"
 #include "tests/support/testing.h"
 
 namespace mnemo::envs::minatar {
@@ -101,29 +102,10 @@ with open(sys.argv[1], "w") as fh:
 )PY";
 
 TEST(MinatarNumpyRandom, MatchesNumpyRandomState) {
-  const char* python = std::getenv("MNEMO_POT_PYTHON");
-  if (python == nullptr || std::string(python).empty())
-    MNEMO_SKIP_OR_FAIL(
-        "MNEMO_POT_PYTHON is not set (ctest sets it to /usr/bin/python3 when found)");
-  namespace fs = std::filesystem;
-  const fs::path dir =
-      fs::temp_directory_path() / ("mnemo_minatar_numpy_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  const fs::path script = dir / "draws.py", out = dir / "draws.txt";
-  std::ofstream(script) << kMinatarNumpyScript;
-  const std::string probe = std::string(python) + " -c 'import numpy' >/dev/null 2>&1";
-  if (std::system(probe.c_str()) != 0) {
-    fs::remove_all(dir);
-    MNEMO_SKIP_OR_FAIL("`import numpy` fails under " + std::string(python) +
-                       " (install Debian's python3-numpy)");
-  }
-  const std::string command =
-      std::string(python) + " '" + script.string() + "' '" + out.string() + "'";
-  ASSERT_EQ(std::system(command.c_str()), 0) << command;
-  std::ifstream in(out);
-  std::vector<std::string> lines;
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  fs::remove_all(dir);
+  const testing::NumpyScriptRun run = testing::RunNumpyScript(kMinatarNumpyScript, "minatar_numpy");
+  if (!run.skip.empty()) MNEMO_SKIP_OR_FAIL(run.skip);
+  ASSERT_TRUE(run.error.empty()) << run.error;
+  const std::vector<std::string>& lines = run.lines;
   std::size_t k = 0;
   const auto next = [&]() -> const std::string& {
     static const std::string missing = "<missing>";

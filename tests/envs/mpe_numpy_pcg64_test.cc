@@ -13,6 +13,7 @@
 
 #include "envs/mpe/numpy_pcg64.h"
 #include "envs/mpe/simple_spread.h"
+#include "tests/support/numpy_script.h"
 #include "tests/support/testing.h"
 
 namespace mnemo::envs {
@@ -43,28 +44,10 @@ with open(sys.argv[1], "w") as fh:
 )PY";
 
 TEST(MpeNumpyPcg64, MatchesNumpyGeneratorAndV3Reset) {
-  const char* python = std::getenv("MNEMO_POT_PYTHON");
-  if (python == nullptr || std::string(python).empty())
-    MNEMO_SKIP_OR_FAIL(
-        "MNEMO_POT_PYTHON is not set (ctest sets it to /usr/bin/python3 when found)");
-  namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / ("mnemo_mpe_pcg_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  const fs::path script = dir / "pcg.py", out = dir / "pcg.txt";
-  std::ofstream(script) << kMpePcgScript;
-  const std::string probe = std::string(python) + " -c 'import numpy' >/dev/null 2>&1";
-  if (std::system(probe.c_str()) != 0) {
-    fs::remove_all(dir);
-    MNEMO_SKIP_OR_FAIL("`import numpy` fails under " + std::string(python) +
-                       " (install Debian's python3-numpy)");
-  }
-  const std::string command =
-      std::string(python) + " '" + script.string() + "' '" + out.string() + "'";
-  ASSERT_EQ(std::system(command.c_str()), 0) << command;
-  std::ifstream in(out);
-  std::vector<std::string> lines;
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  fs::remove_all(dir);
+  const testing::NumpyScriptRun run = testing::RunNumpyScript(kMpePcgScript, "mpe_pcg");
+  if (!run.skip.empty()) MNEMO_SKIP_OR_FAIL(run.skip);
+  ASSERT_TRUE(run.error.empty()) << run.error;
+  const std::vector<std::string>& lines = run.lines;
   ASSERT_EQ(lines.size(), 6u * (20u + 2u * 16u));
   std::size_t k = 0;
   SimpleSpreadOptions options = SimpleSpreadOptions::PettingZooV3Defaults();

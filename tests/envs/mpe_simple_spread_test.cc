@@ -18,6 +18,7 @@
 #include "core/rng.h"
 #include "envs/mpe/multi_agent_registry.h"
 #include "envs/mpe/simple_spread.h"
+#include "tests/support/numpy_script.h"
 #include "tests/support/testing.h"
 
 namespace mnemo::envs {
@@ -438,30 +439,11 @@ with open(sys.argv[1], "w") as fh:
 )PY";
 
 TEST(MpeSimpleSpread, ResetMatchesNumpySeedThenUniformDraws) {
-  const char* python = std::getenv("MNEMO_POT_PYTHON");
-  if (python == nullptr || std::string(python).empty())
-    MNEMO_SKIP_OR_FAIL(
-        "MNEMO_POT_PYTHON is not set (ctest sets it to /usr/bin/python3 when found)");
-  namespace fs = std::filesystem;
-  const fs::path dir =
-      fs::temp_directory_path() / ("mnemo_mpe_numpy_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  const fs::path script = dir / "reset.py", out = dir / "reset.txt";
-  std::ofstream(script) << kMpeNumpyScript;
-  const std::string probe = std::string(python) + " -c 'import numpy' >/dev/null 2>&1";
-  if (std::system(probe.c_str()) != 0) {
-    fs::remove_all(dir);
-    MNEMO_SKIP_OR_FAIL("`import numpy` fails under " + std::string(python) +
-                       " (install Debian's python3-numpy)");
-  }
-  const std::string command =
-      std::string(python) + " '" + script.string() + "' '" + out.string() + "'";
-  ASSERT_EQ(std::system(command.c_str()), 0) << command;
-  std::ifstream in(out);
+  const testing::NumpyScriptRun run = testing::RunNumpyScript(kMpeNumpyScript, "mpe_numpy");
+  if (!run.skip.empty()) MNEMO_SKIP_OR_FAIL(run.skip);
+  ASSERT_TRUE(run.error.empty()) << run.error;
   std::vector<double> values;
-  for (std::string line; std::getline(in, line);)
-    values.push_back(std::strtod(line.c_str(), nullptr));
-  fs::remove_all(dir);
+  for (const std::string& line : run.lines) values.push_back(std::strtod(line.c_str(), nullptr));
   ASSERT_EQ(values.size(), 5u * 3u * 12u + 300u);
   SimpleSpreadOptions options;
   options.num_agents = 4;
