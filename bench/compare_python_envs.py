@@ -43,8 +43,9 @@ figures, and the table gives the medians (steps/s of each side, and the median o
 
 A second table is a diagnostic of the C++ MinAtar side: BM_MinAtarGame (the wrapper's sticky draw
 and Game::Act on the env's own game and stream, no validation and no observation, which is what
-the original's act() does) and BM_MinAtarGameObs (plus Game::Observe copied as float32), against
-act() and act() + state(). It shows how much of Env::Step is the game and how much the observation.
+the original's act() does) and BM_MinAtarGameObs (plus Game::ObserveInto into a reused buffer,
+copied as float32), against act() and act() + state(). It shows how much of Env::Step is the game
+and how much the observation.
 
 Agreement check (so both sides do the same work): one untimed pass per task on a fresh env
 computes steps, episodes ended, the total reward (simple_spread: the shared reward) and the sum of
@@ -483,7 +484,7 @@ def main():
             cells += [med(py[(name, mode)]), med(cc[c]), ratio_cell(c)]
         print(f"| {name} | " + " | ".join(cells) + " |")
     print("\nDiagnostic, MinAtar: the C++ game core (the sticky draw and Game::Act, no validation, "
-          "no observation) vs act(); +obs: the core plus Game::Observe copied as float32 vs "
+          "no observation) vs act(); +obs: the core plus Game::ObserveInto copied as float32 vs "
           "act() + state()")
     print("| game | C++ core steps/s | ratio to act() | C++ core +obs | ratio to act()+state() |")
     print("|---|---|---|---|---|")

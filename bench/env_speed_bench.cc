@@ -11,8 +11,9 @@
 //                              MinAtarEnv::Step (the sticky draw from the shared stream, the
 //                              last executed action, the game's Act) on the env's own game and
 //                              stream, and the game's Reset at an episode's end.
-//   BM_MinAtarGameObs/<Name>   the same plus the game's grid (Game::Observe) copied into a
-//                              float32 buffer, without Env::Step's Eigen::VectorXd.
+//   BM_MinAtarGameObs/<Name>   the same plus the observation as Env::Step writes it (a zeroed
+//                              double buffer, Game::ObserveInto) copied into a float32 buffer,
+//                              with a reused buffer instead of Env::Step's new Eigen::VectorXd.
 //   BM_SpreadStep              MultiAgentEnv::Step of mpe/simple_spread (the MAPPO code's task:
 //                              3 agents, 3 landmarks, episode_length 25).
 //   BM_SpreadStepObs           the same, plus the 3 × 18 observations copied into a float32 buffer.
@@ -165,6 +166,21 @@ bool Prepare(benchmark::State& state, Setup&& setup) {
   }
 }
 
+// The float32 copy of an observation, as a training loop makes it (numpy's astype on the Python
+// side). Four entries per iteration, so that -O2 turns the body into two packed conversions: the
+// one-at-a-time loop (and Eigen's cast) compiled to a scalar cvtsd2ss chain, measured at 0.3 to
+// 0.8 ns per entry here: more than the whole step of most games.
+void CopyAsFloat(const double* in, float* out, std::size_t n) {
+  std::size_t k = 0;
+  for (; k + 4 <= n; k += 4) {
+    out[k] = static_cast<float>(in[k]);
+    out[k + 1] = static_cast<float>(in[k + 1]);
+    out[k + 2] = static_cast<float>(in[k + 2]);
+    out[k + 3] = static_cast<float>(in[k + 3]);
+  }
+  for (; k < n; ++k) out[k] = static_cast<float>(in[k]);
+}
+
 std::string CheckLabel(std::size_t steps, long episodes, double total_return, double obs_sum) {
   char text[160];
   std::snprintf(text, sizeof text, "steps=%zu episodes=%ld return=%.17g obs_sum=%.17g", steps,
@@ -209,8 +225,7 @@ void BM_MinAtar(benchmark::State& state, const std::string& id, bool copy_observ
     }
     const auto result = env->Step(actions[t++]);
     if (copy_observation) {
-      for (std::size_t k = 0; k < buffer.size(); ++k)
-        buffer[k] = static_cast<float>(result.observation(static_cast<Eigen::Index>(k)));
+      CopyAsFloat(result.observation.data(), buffer.data(), buffer.size());
       benchmark::DoNotOptimize(buffer.data());
     }
     if (result.terminated || result.truncated) env->Reset();
@@ -267,6 +282,7 @@ void BM_MinAtarGame(benchmark::State& state, const std::string& id, bool copy_ob
   MinAtarCore core{AsMinAtar(*env)};
   mnemo::envs::minatar::Game& game = core.env.game();
   std::vector<float> buffer(static_cast<std::size_t>(env->observation_space().dim()));
+  Eigen::VectorXd observation(static_cast<Eigen::Index>(buffer.size()));
   core.env.Reset(seed);
   std::size_t t = 0;
   for (auto _ : state) {
@@ -276,9 +292,9 @@ void BM_MinAtarGame(benchmark::State& state, const std::string& id, bool copy_ob
     }
     const int reward = core.Step(actions[t++]);
     if (copy_observation) {
-      const mnemo::envs::minatar::Grid grid = game.Observe();
-      const std::vector<std::uint8_t>& bits = grid.bits();
-      for (std::size_t k = 0; k < buffer.size(); ++k) buffer[k] = static_cast<float>(bits[k]);
+      observation.setZero();
+      game.ObserveInto(observation.data());
+      CopyAsFloat(observation.data(), buffer.data(), buffer.size());
       benchmark::DoNotOptimize(buffer.data());
     }
     if (game.terminal()) game.Reset(core.env.rng());

@@ -1,6 +1,7 @@
 #include "envs/minatar/asterix.h"
 
 #include <algorithm>
+#include <array>
 
 #include "envs/builtin_envs.h"
 #include "envs/minatar/minatar_env.h"
@@ -24,12 +25,14 @@ void Asterix::Reset(NumpyRandomState& /*rng*/) {
 void Asterix::Spawn(NumpyRandomState& rng) {
   const bool moves_right = rng.RandomSample() < 0.5;
   const bool is_gold = rng.RandomSample() < 1.0 / 3.0;
-  std::vector<std::size_t> empty;
+  // The empty slots in increasing order, as the reference's list (a fixed array: no allocation).
+  std::array<std::size_t, 8> empty{};
+  std::size_t num_empty = 0;
   for (std::size_t i = 0; i < state_.entities.size(); ++i)
-    if (!state_.entities[i]) empty.push_back(i);
-  if (empty.empty()) return;
+    if (!state_.entities[i]) empty[num_empty++] = i;
+  if (num_empty == 0) return;
   const std::size_t slot =
-      empty[static_cast<std::size_t>(rng.RandInt(0, static_cast<std::int64_t>(empty.size())))];
+      empty[static_cast<std::size_t>(rng.RandInt(0, static_cast<std::int64_t>(num_empty)))];
   state_.entities[slot] =
       Entity{moves_right ? 0 : 9, static_cast<int>(slot) + 1, moves_right, is_gold};
 }
@@ -87,16 +90,25 @@ int Asterix::Act(int action, NumpyRandomState& rng) {
   return reward;
 }
 
-Grid Asterix::Observe() const {
-  Grid grid(4);
-  grid.Set(state_.player_y, state_.player_x, 0);
+template <class SetCell>
+void Asterix::Draw(SetCell set) const {
+  set(state_.player_y, state_.player_x, 0);
   for (const std::optional<Entity>& e : state_.entities) {
     if (!e) continue;
-    grid.Set(e->y, e->x, e->is_gold ? 3 : 1);
+    set(e->y, e->x, e->is_gold ? 3 : 1);
     const int back_x = e->moves_right ? e->x - 1 : e->x + 1;
-    if (back_x >= 0 && back_x <= 9) grid.Set(e->y, back_x, 2);
+    if (back_x >= 0 && back_x <= 9) set(e->y, back_x, 2);
   }
+}
+
+Grid Asterix::Observe() const {
+  Grid grid(4);
+  Draw(GridWriter{&grid});
   return grid;
+}
+
+void Asterix::ObserveInto(double* out) const {
+  Draw(CellWriter{out, 4});
 }
 
 }  // namespace mnemo::envs::minatar

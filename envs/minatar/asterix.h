@@ -53,12 +53,17 @@ class Asterix : public Game {
   int Act(int action, NumpyRandomState& rng) override;
   bool terminal() const override { return state_.terminal; }
   Grid Observe() const override;
+  void ObserveInto(double* out) const override;
   std::optional<int> difficulty_ramp() const override { return state_.ramp_index; }
 
   const State& state() const { return state_; }
   State& mutable_state() { return state_; }
 
  private:
+  // Calls set(y, x, c), or set(y, x, c, on) over a 10×10 map, for every set bit of the grid (for
+  // Observe and ObserveInto; the writers are in game.h).
+  template <class SetCell>
+  void Draw(SetCell set) const;
   void Spawn(NumpyRandomState& rng);
   // The contact rule for slot i: gold → emptied, +1; enemy → terminal.
   int Contact(std::size_t slot);

@@ -102,15 +102,23 @@ int Breakout::Act(int action, NumpyRandomState& /*rng*/) {
   return reward;
 }
 
+template <class SetCell>
+void Breakout::Draw(SetCell set) const {
+  set(9, state_.pos, 0);
+  set(state_.ball_y, state_.ball_x, 1);
+  set(state_.last_y, state_.last_x, 2);
+  for (int y = 0; y < kGridSize; ++y)
+    for (int x = 0; x < kGridSize; ++x) set(y, x, 3, state_.brick_map[y][x]);
+}
+
 Grid Breakout::Observe() const {
   Grid grid(4);
-  grid.Set(9, state_.pos, 0);
-  grid.Set(state_.ball_y, state_.ball_x, 1);
-  grid.Set(state_.last_y, state_.last_x, 2);
-  for (int y = 0; y < kGridSize; ++y)
-    for (int x = 0; x < kGridSize; ++x)
-      if (state_.brick_map[y][x]) grid.Set(y, x, 3);
+  Draw(GridWriter{&grid});
   return grid;
+}
+
+void Breakout::ObserveInto(double* out) const {
+  Draw(CellWriter{out, 4});
 }
 
 }  // namespace mnemo::envs::minatar

@@ -84,17 +84,26 @@ int Freeway::Act(int action, NumpyRandomState& rng) {
   return reward;
 }
 
-Grid Freeway::Observe() const {
-  Grid grid(7);
-  grid.Set(state_.pos, 4, 0);
+template <class SetCell>
+void Freeway::Draw(SetCell set) const {
+  set(state_.pos, 4, 0);
   for (const Car& car : state_.cars) {
-    grid.Set(car.y, car.x, 1);
+    set(car.y, car.x, 1);
     const int trail_x = FreewayWrap(car.speed > 0 ? car.x - 1 : car.x + 1);
     // Speed 0 (a direction uniform of exactly 0.5, probability 2^-53) has no trail channel in the
     // reference (§9.11); it is drawn in speed1 here.
-    grid.Set(car.y, trail_x, 1 + std::max(1, std::abs(car.speed)));
+    set(car.y, trail_x, 1 + std::max(1, std::abs(car.speed)));
   }
+}
+
+Grid Freeway::Observe() const {
+  Grid grid(7);
+  Draw(GridWriter{&grid});
   return grid;
+}
+
+void Freeway::ObserveInto(double* out) const {
+  Draw(CellWriter{out, 7});
 }
 
 }  // namespace mnemo::envs::minatar

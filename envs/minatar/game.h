@@ -9,8 +9,14 @@
 //               game does nothing.
 //   Act(a)      one step (one frame, no frame skip) → the reward; once terminal, returns 0 and
 //               changes nothing until Reset.
+//   Observe()   the grid as a Grid (tests, `mnemo env`); ObserveInto(out) writes the same grid as
+//               0.0/1.0 doubles straight into the env's observation vector, the step path's form
+//               (no Grid to allocate, no byte-by-byte conversion). Each game draws both through one
+//               private template Draw(set) that calls set(y, x, c) for every set bit, so the two
+//               cannot disagree.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -61,10 +67,35 @@ class Game {
   virtual int Act(int action, NumpyRandomState& rng) = 0;
   virtual bool terminal() const = 0;
   virtual Grid Observe() const = 0;  // the reference's state()
+  // The same grid into `out`: 100·C doubles, all 0.0 on entry; 1.0 is written at index
+  // (10·y + x)·C + c of every set bit, nothing else is touched.
+  virtual void ObserveInto(double* out) const = 0;
   // ramp_index for Asterix, Seaquest and Space Invaders; none for Breakout and Freeway.
   virtual std::optional<int> difficulty_ramp() const { return std::nullopt; }
 
   int num_channels() const { return static_cast<int>(channel_names().size()); }
+};
+
+// The set of Draw for ObserveInto, inlined into the game's Draw. set(y, x, c) sets a bit;
+// set(y, x, c, on) sets it only when `on`, used for the 10×10 maps (bricks, aliens, bullets):
+// max(v, on) is the same OR on 0.0/1.0 without a branch, which such maps mispredict.
+struct CellWriter {
+  double* out;
+  int channels;
+  void operator()(int y, int x, int c) const { out[(y * kGridSize + x) * channels + c] = 1.0; }
+  void operator()(int y, int x, int c, bool on) const {
+    double& v = out[(y * kGridSize + x) * channels + c];
+    v = std::max(v, on ? 1.0 : 0.0);
+  }
+};
+
+// The set of Draw for Observe.
+struct GridWriter {
+  Grid* grid;
+  void operator()(int y, int x, int c) const { grid->Set(y, x, c); }
+  void operator()(int y, int x, int c, bool on) const {
+    if (on) grid->Set(y, x, c);
+  }
 };
 
 inline int Grid::Count() const {

@@ -1,5 +1,6 @@
 #include "envs/minatar/minatar_env.h"
 
+#include <cmath>
 #include <utility>
 
 #include "core/errors.h"
@@ -30,11 +31,11 @@ MinAtarEnv::MinAtarEnv(std::unique_ptr<minatar::Game> game, const MinAtarOptions
                                            : static_cast<int>(game_->minimal_action_set().size()));
 }
 
+// The vector is the one allocation the Env interface needs; the game writes its 1.0 entries
+// straight into it (Game::ObserveInto), with no Grid in between.
 Eigen::VectorXd MinAtarEnv::Observation() const {
-  const minatar::Grid grid = game_->Observe();
-  Eigen::VectorXd obs(static_cast<Eigen::Index>(grid.bits().size()));
-  for (std::size_t i = 0; i < grid.bits().size(); ++i)
-    obs(static_cast<Eigen::Index>(i)) = grid.bits()[i] ? 1.0 : 0.0;
+  Eigen::VectorXd obs = Eigen::VectorXd::Zero(observation_space_.dim());
+  game_->ObserveInto(obs.data());
   return obs;
 }
 
@@ -50,7 +51,12 @@ Eigen::VectorXd MinAtarEnv::Reset(std::optional<std::uint64_t> seed) {
 }
 
 StepResult MinAtarEnv::Step(const Eigen::VectorXd& action) {
-  ValidateAction(action_space_, action, id_);  // before any draw
+  // Before any draw. The inline test is ValidateAction's condition for a Discrete space (one
+  // finite integer in [0, n)); ValidateAction itself, which builds its field name as a string on
+  // every call, runs only when that test fails, to throw its message.
+  const double a = action.size() == 1 ? action(0) : -1.0;
+  if (!(a >= 0.0 && a < static_cast<double>(action_space_.n()) && a == std::floor(a)))
+    ValidateAction(action_space_, action, id_);
   if (!seeded_) ThrowInvalid(id_ + " Step", "called before the first Reset");
   const int index = static_cast<int>(action(0));
   int executed = options_.version == 0 ? index : game_->minimal_action_set()[index];

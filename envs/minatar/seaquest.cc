@@ -1,6 +1,7 @@
 #include "envs/minatar/seaquest.h"
 
 #include <algorithm>
+#include <utility>
 
 #include "envs/builtin_envs.h"
 #include "envs/minatar/minatar_env.h"
@@ -44,7 +45,18 @@ const std::vector<int>& Seaquest::minimal_action_set() const {
 }
 
 void Seaquest::Reset(NumpyRandomState& /*rng*/) {
-  state_ = {};
+  // A fresh State whose lists are empty but keep their capacity, so that no episode regrows them.
+  State fresh;
+  const auto recycle = [](auto& from, auto& to) {
+    from.clear();
+    to = std::move(from);
+  };
+  recycle(state_.f_bullets, fresh.f_bullets);
+  recycle(state_.e_bullets, fresh.e_bullets);
+  recycle(state_.e_fish, fresh.e_fish);
+  recycle(state_.e_subs, fresh.e_subs);
+  recycle(state_.divers, fresh.divers);
+  state_ = std::move(fresh);
 }
 
 void Seaquest::SpawnEnemy(NumpyRandomState& rng) {
@@ -240,34 +252,43 @@ int Seaquest::Act(int action, NumpyRandomState& rng) {
   return reward;
 }
 
-Grid Seaquest::Observe() const {
+template <class SetCell>
+void Seaquest::Draw(SetCell set) const {
   const State& s = state_;
-  Grid grid(10);
-  grid.Set(s.sub_y, s.sub_x, 0);
+  set(s.sub_y, s.sub_x, 0);
   const int back_x = s.sub_faces_right ? s.sub_x - 1 : s.sub_x + 1;
-  if (!SeaquestOffGrid(back_x)) grid.Set(s.sub_y, back_x, 1);
-  for (const Bullet& b : s.f_bullets) grid.Set(b.y, b.x, 2);
-  for (const Bullet& b : s.e_bullets) grid.Set(b.y, b.x, 4);
-  const auto trail = [&grid](int x, int y, bool moves_right) {
+  if (!SeaquestOffGrid(back_x)) set(s.sub_y, back_x, 1);
+  for (const Bullet& b : s.f_bullets) set(b.y, b.x, 2);
+  for (const Bullet& b : s.e_bullets) set(b.y, b.x, 4);
+  const auto trail = [&set](int x, int y, bool moves_right) {
     const int tx = moves_right ? x - 1 : x + 1;
-    if (!SeaquestOffGrid(tx)) grid.Set(y, tx, 3);
+    if (!SeaquestOffGrid(tx)) set(y, tx, 3);
   };
   for (const Mover& fish : s.e_fish) {
-    grid.Set(fish.y, fish.x, 5);
+    set(fish.y, fish.x, 5);
     trail(fish.x, fish.y, fish.moves_right);
   }
   for (const Sub& sub : s.e_subs) {
-    grid.Set(sub.y, sub.x, 6);
+    set(sub.y, sub.x, 6);
     trail(sub.x, sub.y, sub.moves_right);
   }
   const int oxygen_cells = std::max(0, s.oxygen) * 10 / kMaxOxygen;
-  for (int x = 0; x < oxygen_cells; ++x) grid.Set(9, x, 7);
-  for (int x = 9 - s.diver_count; x <= 8 && s.diver_count > 0; ++x) grid.Set(9, x, 8);
+  for (int x = 0; x < oxygen_cells; ++x) set(9, x, 7);
+  for (int x = 9 - s.diver_count; x <= 8 && s.diver_count > 0; ++x) set(9, x, 8);
   for (const Mover& d : s.divers) {
-    grid.Set(d.y, d.x, 9);
+    set(d.y, d.x, 9);
     trail(d.x, d.y, d.moves_right);
   }
+}
+
+Grid Seaquest::Observe() const {
+  Grid grid(10);
+  Draw(GridWriter{&grid});
   return grid;
+}
+
+void Seaquest::ObserveInto(double* out) const {
+  Draw(CellWriter{out, 10});
 }
 
 }  // namespace mnemo::envs::minatar
