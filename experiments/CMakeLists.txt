@@ -5,4 +5,5 @@ file(GLOB_RECURSE _mnemo_experiments_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_S
 add_library(mnemo_experiments STATIC ${_mnemo_experiments_sources})
 add_library(mnemo::experiments ALIAS mnemo_experiments)
 target_include_directories(mnemo_experiments PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(mnemo_experiments PUBLIC mnemo::core yaml-cpp Boost::headers fmt::fmt)
+target_link_libraries(mnemo_experiments PUBLIC mnemo::core yaml-cpp Boost::headers fmt::fmt
+                                                nlohmann_json::nlohmann_json)

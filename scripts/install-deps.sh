@@ -10,6 +10,7 @@ packages=(
   librapidcheck-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libfmt-dev libspdlog-dev libyaml-cpp-dev
   python3 python3-dev python3-numpy python3-pot pybind11-dev
+  librsvg2-bin  # rsvg-convert: tests render the experiment report's SVG figures to PNG
 )
 
 missing=()

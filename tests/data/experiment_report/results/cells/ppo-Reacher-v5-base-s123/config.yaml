@@ -1,0 +1,4 @@
+algo: ppo
+env: Reacher-v5
+seed: 123
+mnemo: false

@@ -1,0 +1,4 @@
+algo: ppo
+env: Reacher-v5
+seed: 666
+mnemo: false

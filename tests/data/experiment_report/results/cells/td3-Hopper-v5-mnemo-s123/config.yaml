@@ -1,0 +1,4 @@
+algo: td3
+env: Hopper-v5
+seed: 123
+mnemo: true

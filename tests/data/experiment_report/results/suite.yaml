@@ -1,0 +1,2 @@
+# fixture suite of tests/experiments/report_test.cc (synthetic results)
+name: fixture
