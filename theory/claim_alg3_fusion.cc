@@ -220,7 +220,9 @@ ClaimReport AuditAlg3Fusion(const AuditContext& ctx) {
                         {"mean_A", claim_sampling::VectorJson(mean_a)},
                         {"mean_B", claim_sampling::VectorJson(mean_b)},
                         {"A", MatrixJson(c.source)},
-                        {"B", MatrixJson(c.target)}};
+                        {"B", MatrixJson(c.target)},
+                        {"sinkhorn_tol", opt.sinkhorn.tol},
+                        {"sinkhorn_max_iter", opt.sinkhorn.max_iter}};
             w.lhs = lhs;
             w.rhs = band;
             w.relation = "<=";
@@ -259,6 +261,11 @@ ClaimReport AuditAlg3Fusion(const AuditContext& ctx) {
   Rng crng(ctx.seed + claim_seed::kAlg3Fusion + 2);
   const int n_cat_cases = ctx.Cases(30, 600);
   const std::vector<double> epsilons = {0.1, 0.03, 0.01};
+  // Sinkhorn's stopping rule, the index tolerance of the path test and the violation threshold.
+  constexpr double kCatSinkhornTol = 1e-13;
+  constexpr int kCatSinkhornMaxIter = 1000000;
+  constexpr double kCatIndexTol = 1e-7;
+  constexpr double kCatPathTol = 1e-6;
   ReadingReport c1{"C1 line 30 as written: p̃ = normalise(P*ᵀp_t), JS cost of line 22",
                    Verdict::kHolds, "", std::nullopt};
   ReadingReport x{"X corrected: exact categorical eq. 15, p_i = clip(q_i, Z a r_i, Z r_i/a)",
@@ -283,17 +290,17 @@ ClaimReport AuditAlg3Fusion(const AuditContext& ctx) {
     for (const double eps : epsilons) {
       SinkhornOptions so;
       so.epsilon = eps;
-      so.tol = 1e-13;
-      so.max_iter = 1000000;
+      so.tol = kCatSinkhornTol;
+      so.max_iter = kCatSinkhornMaxIter;
       const CategoricalFusionResult fused = CategoricalFuse(r, q, so);  // line 30
       cat_converged = cat_converged && fused.sinkhorn.converged;
-      violations.push_back(CategoricalProxPathViolation(fused.fused, q, r, 1e-7).violation);
+      violations.push_back(CategoricalProxPathViolation(fused.fused, q, r, kCatIndexTol).violation);
       fused_smallest = fused.fused;
     }
     const double v = violations.back();
     c1_min_violation = std::min(c1_min_violation, v);
     c1_mean_l1 += (fused_smallest - exact.p).lpNorm<1>() / n_cat_cases;
-    if (v > 1e-6 && v > c1_best_violation) {
+    if (v > kCatPathTol && v > c1_best_violation) {
       c1_best_violation = v;
       c1.verdict = Verdict::kRefuted;
       Witness wit;
@@ -304,7 +311,11 @@ ClaimReport AuditAlg3Fusion(const AuditContext& ctx) {
                     {"fused_at_smallest_epsilon", claim_sampling::VectorJson(fused_smallest)},
                     {"rho", rho},
                     {"align_at_rho", claim_sampling::VectorJson(exact.p)},
-                    {"l1_fused_vs_align_at_rho", (fused_smallest - exact.p).lpNorm<1>()}};
+                    {"l1_fused_vs_align_at_rho", (fused_smallest - exact.p).lpNorm<1>()},
+                    {"sinkhorn_tol", kCatSinkhornTol},
+                    {"sinkhorn_max_iter", kCatSinkhornMaxIter},
+                    {"index_tol", kCatIndexTol},
+                    {"path_tolerance", kCatPathTol}};
       wit.lhs = v;
       wit.rhs = 0.0;
       wit.relation = "=";

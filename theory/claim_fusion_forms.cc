@@ -148,6 +148,10 @@ nlohmann::json SequenceJson(const FusionSequence& seq) {
           {"alpha_gate", seq.alpha_gate},
           {"eps_gate", GradientFusionOptions{}.eps},
           {"beta_fixed", seq.beta_fixed},
+          // The retrieval's numbers (RetrievalOptions' defaults), for the portable witness.
+          {"similarity_alpha", RetrievalOptions{}.similarity.alpha},
+          {"similarity_eps", RetrievalOptions{}.similarity.eps},
+          {"temperature", RetrievalOptions{}.temperature},
           {"retrieval",
            "mixed similarity (alpha_mix 0.5, eps 1e-8), softmax tau = 1, all items "
            "i < t; empty memory at t = 1 gives grad_hist = 0"}};

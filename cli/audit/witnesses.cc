@@ -9,11 +9,13 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <filesystem>
 #include <map>
 #include <set>
 #include <string_view>
 
+#include "cli/audit/witnesses_kinds.h"
 #include "cli/common/output_file.h"
 #include "core/errors.h"
 
@@ -58,13 +60,19 @@ def record(ok, text):
     RESULTS.append(bool(ok))
 
 
-def check(label, relation, lhs, rhs, expect, ledger=None):
+def close_to(x, y, atol):
+    """close(x, y), or |x - y| <= atol (for sides computed by an iteration that stops at a
+    tolerance: the kind derives atol from it)."""
+    return close(x, y) or abs(float(x) - float(y)) <= atol
+
+
+def check(label, relation, lhs, rhs, expect, ledger=None, atol=0.0):
     """expect "violated" (a counterexample) or "holds" (a corrected statement). With `ledger`, the
-    recomputed sides must also match the ledger's lhs and rhs."""
+    recomputed sides must also match the ledger's lhs and rhs (to RTOL, or to `atol`)."""
     ok = holds(relation, lhs, rhs) == (expect == "holds")
     detail = ""
     if ledger is not None:
-        same = close(lhs, ledger["lhs"]) and close(rhs, ledger["rhs"])
+        same = close_to(lhs, ledger["lhs"], atol) and close_to(rhs, ledger["rhs"], atol)
         ok = ok and same
         detail = "; ledger lhs %.17g, rhs %.17g%s" % (
             ledger["lhs"], ledger["rhs"], "" if same else " (MISMATCH)")
@@ -72,10 +80,19 @@ def check(label, relation, lhs, rhs, expect, ledger=None):
         label, float(lhs), relation, float(rhs), expect, detail))
 
 
-def consistent(label, recomputed, stored):
+def consistent(label, recomputed, stored, rtol=RTOL):
     """A derived number the ledger stores equals its recomputation from the others."""
-    record(close(recomputed, stored),
+    record(close(recomputed, stored, rtol),
            "%s: recomputed %.17g, ledger %.17g" % (label, float(recomputed), float(stored)))
+
+
+def same_vector(label, recomputed, stored, atol=0.0):
+    """A vector or matrix the ledger stores equals its recomputation, entrywise to RTOL relative
+    (absolute below 1) plus `atol`."""
+    a, b = np.asarray(recomputed, dtype=float), np.asarray(stored, dtype=float)
+    ok = a.shape == b.shape and bool(
+        np.all(np.abs(a - b) <= RTOL * np.maximum(np.abs(b), 1.0) + atol))
+    record(ok, "%s: recomputed %s, ledger %s" % (label, np.round(a, 12).tolist(), b.tolist()))
 
 
 def premise(label, condition):
@@ -214,9 +231,9 @@ def b2_second_moment(w, label):
           float(mean2 + chi_plus * s2) * (1 + 1e-12), "holds")
 )PY";
 
-// Witness kind: the memory operator M_π with the forward-KL prox of eq. 15 in closed form (C.1,
-// fixed-point).
-constexpr std::string_view kForwardProxMemory = R"PY(
+// Witness kind: the forward-KL prox of eq. 15 in closed form (used by the memory operator and by
+// Alg. 3's alignment).
+constexpr std::string_view kForwardProx = R"PY(
 
 def forward_prox(hist, anchor, rho):
     """eq. 15, forward KL, per state and coordinate (gaussian_prox.h):
@@ -228,7 +245,11 @@ def forward_prox(hist, anchor, rho):
     a = 2 + rho / sa**2
     s = (sh + np.sqrt(sh**2 + a * rho)) / a
     return {"mean": m, "std": s}
+)PY";
 
+// Witness kind: the memory operator M_π with the prox of the ledger's KL direction, and
+// Φ_η = (1 − η)T + ηM_π (C.1, C.2, C.3's proof step, fixed-point).
+constexpr std::string_view kProxMemory = R"PY(
 
 def w2bar(p, q):
     """W-bar_2 over a uniform state distribution: sqrt(mean_s sum_j (dmu^2 + dsigma^2)); rows are
@@ -248,18 +269,22 @@ def same_policy(label, recomputed, stored):
 
 
 def memory_premises(v):
-    premise("kl = forward", v["kl"] == "forward")
-    premise("uniform state distribution", v["state_distribution"] == "uniform")
-    premise("eps_retrieval = 0 (nu fixed)", v["eps_retrieval"] == 0)
+    premise("kl = forward or reverse", v["kl"] in ("forward", "reverse"))
+    premise("uniform state distribution", v.get("state_distribution", "uniform") == "uniform")
+    premise("eps_retrieval = 0 (nu fixed)", v.get("eps_retrieval", 0) == 0)
 
 
-def memory_contraction_forward(w, label):
-    """Lemma C.1: W-bar_2(M[pi], M[pi']) <= W-bar_2(pi, pi')/(1 + lambda) + c1 eps_t, with
-    M[pi] = forward prox(hist = nu, anchor = pi, rho = lambda) and eps_t = 0."""
+def memory_op(v, pi):
+    """M[pi] = prox(hist = nu, anchor = pi, rho = lambda) in the ledger's KL direction."""
+    return prox(v["kl"], v["memory_nu"], pi, v["lambda_prox"])
+
+
+def memory_contraction(w, label):
+    """Lemma C.1: W-bar_2(M[pi], M[pi']) <= W-bar_2(pi, pi')/(1 + lambda) + c1 eps_t, eps_t = 0."""
     v = w["values"]
     memory_premises(v)
     lam = v["lambda_prox"]
-    m, m_prime = forward_prox(v["memory_nu"], v["pi"], lam), forward_prox(v["memory_nu"], v["pi_prime"], lam)
+    m, m_prime = memory_op(v, v["pi"]), memory_op(v, v["pi_prime"])
     same_policy("M_pi", m, v["M_pi"])
     same_policy("M_pi_prime", m_prime, v["M_pi_prime"])
     consistent("gamma_M = 1/(1 + lambda)", 1 / (1 + lam), v["gamma_M"])
@@ -267,26 +292,106 @@ def memory_contraction_forward(w, label):
           "violated", w)
 
 
-def fixed_point_forward(w, label):
-    """Phi_eta pi* = pi*: Phi_eta pi* = (1 - eta) pi* + eta M[pi*] in the parameters (T pi* = pi*),
-    M forward; the claim needs W-bar_2(Phi pi*, pi*) = 0."""
+def memory_local_modulus(w, label):
+    """C.1 remark (ii): the local modulus W2(M[N(h, 1)], M[N(0, 1)])/h of the 1-D M (anchor
+    shifted by h) at the larger lambda against the smaller; the remark says it decreases. A
+    finite difference at h: compared with the ledger to 1e-6 relative."""
+    v = w["values"]
+    premise("kl = reverse", v["kl"] == "reverse")
+    nu, a, h = v["memory_nu"], v["anchor"], v["mean_shift_h"]
+    to_table = lambda g: {"mean": [[g["mean"]]], "std": [[g["std"]]]}
+    shifted = {"mean": a["mean"] + h, "std": a["std"]}
+
+    def modulus(lam):
+        p = prox("reverse", to_table(nu), to_table(shifted), lam)
+        q = prox("reverse", to_table(nu), to_table(a), lam)
+        return w2bar(p, q) / h
+
+    large, small = modulus(v["lambda_large"]), modulus(v["lambda_small"])
+    premise("lambda_large > lambda_small", v["lambda_large"] > v["lambda_small"])
+    consistent("modulus_large_lambda", large, v["modulus_large_lambda"], 1e-6)
+    consistent("modulus_small_lambda", small, v["modulus_small_lambda"], 1e-6)
+    check(label, w["relation"], large, small, "violated", w, 1e-6 * max(large, small))
+
+
+def phi_fixed_point(w, label):
+    """Phi_eta pi* = pi*: Phi_eta pi* = (1 - eta) pi* + eta M[pi*] in the parameters (T pi* = pi*);
+    the claim (fixed-point) and the proof step of C.3 need W-bar_2(Phi pi*, pi*) = 0."""
     v = w["values"]
     memory_premises(v)
     eta, lam, star = v["eta"], v["lambda_prox"], v["pi_star"]
 
     def phi(memory):
-        m = forward_prox(memory, star, lam)
+        m = prox(v["kl"], memory, star, lam)
         return {k: (1 - eta) * np.asarray(star[k], dtype=float) + eta * m[k] for k in ("mean", "std")}
 
     moved = phi(v["memory_nu"])
     same_policy("Phi_pi_star", moved, v["Phi_pi_star"])
     lhs = w2bar(moved, star)
-    consistent("lhs = W-bar_2(Phi pi*, pi*)", lhs, w["lhs"])
-    check(label + ": W-bar_2(Phi pi*, pi*) above the audit's tolerance", ">", lhs, v["tolerance"],
-          "holds")
+    check(label, w["relation"], lhs, 0.0, "violated", w)
+    if "tolerance" in v:
+        check(label + ": W-bar_2(Phi pi*, pi*) above the audit's tolerance", ">", lhs,
+              v["tolerance"], "holds")
     # The corrected statement: with a consistent memory nu = pi*, Phi_eta pi* = pi*.
     check(label + " | corrected: nu = pi* gives Phi pi* = pi*", "<=", w2bar(phi(star), star),
           1e-12, "holds")
+
+
+def phi_parts(v, target):
+    """T pi = pi* + gamma_T (pi - pi*) in the parameters (theory/gaussian_policy_family.h: exact
+    modulus gamma_T), and M[pi], for pi and pi'."""
+    g = v["gamma_T"]
+    t = lambda p: {k: np.asarray(target[k], dtype=float) + g * (np.asarray(p[k], dtype=float)
+                                                              - np.asarray(target[k], dtype=float))
+                   for k in ("mean", "std")}
+    return t(v["pi"]), t(v["pi_prime"]), memory_op(v, v["pi"]), memory_op(v, v["pi_prime"])
+
+
+def mixture_moments(t, m, eta):
+    """Mean and std of the 1-D mixtures (1 - eta) N(t) + eta N(m), per state."""
+    tm, ts = np.asarray(t["mean"], dtype=float)[:, 0], np.asarray(t["std"], dtype=float)[:, 0]
+    mm, ms = np.asarray(m["mean"], dtype=float)[:, 0], np.asarray(m["std"], dtype=float)[:, 0]
+    mean = (1 - eta) * tm + eta * mm
+    var = (1 - eta) * (ts**2 + (tm - mean) ** 2) + eta * (ms**2 + (mm - mean) ** 2)
+    return mean, np.sqrt(var)
+
+
+def pseudo_contraction(w, label, reading):
+    """Lemma C.2: W-bar_2(Phi pi, Phi pi') <= [(1 - eta) gamma_T + eta/(1 + lambda)] W-bar_2(pi, pi')
+    (eps_t = 0). "interpolation": Phi pi = (1 - eta) T pi + eta M[pi] in the parameters;
+    "mixture": the mixtures (1 - eta) T pi(.|s) + eta M[pi](.|s) (1-D actions), lhs the Gelbrich
+    lower bound sqrt(mean_s ((mean - mean')^2 + (sd - sd')^2)) of W-bar_2 (rigorous: a violation
+    by it is a violation)."""
+    v = w["values"]
+    memory_premises(v)
+    eta, lam = v["eta"], v["lambda_prox"]
+    target = v["target_pi_star"] if "target_pi_star" in v else v["pi_star"]
+    t, t_prime, m, m_prime = phi_parts(v, target)
+    for key, value in (("T_pi", t), ("T_pi_prime", t_prime), ("M_pi", m), ("M_pi_prime", m_prime)):
+        if key in v:
+            same_policy(key, value, v[key])
+    w_pi = w2bar(v["pi"], v["pi_prime"])
+    rhs = ((1 - eta) * v["gamma_T"] + eta / (1 + lam)) * w_pi
+    if "W2bar_pi_pi_prime" in v:
+        consistent("W2bar_pi_pi_prime", w_pi, v["W2bar_pi_pi_prime"])
+    if reading == "interpolation":
+        mix = lambda a, b: {k: (1 - eta) * a[k] + eta * b[k] for k in ("mean", "std")}
+        lhs = w2bar(mix(t, m), mix(t_prime, m_prime))
+        check(label, w["relation"], lhs, rhs, "violated", w)
+        # The corrected statement (triangle inequality with the TRUE moduli).
+        check(label + " | corrected: <= (1 - eta) gamma_T W-bar_2(pi, pi') + eta W-bar_2(M pi, M pi')",
+              "<=", lhs, ((1 - eta) * v["gamma_T"] * w_pi + eta * w2bar(m, m_prime)) * (1 + 1e-12),
+              "holds")
+    else:
+        premise("1-D actions", np.asarray(v["pi"]["mean"]).shape[1] == 1)
+        mean, sd = mixture_moments(t, m, eta)
+        mean_p, sd_p = mixture_moments(t_prime, m_prime, eta)
+        lhs = float(np.sqrt(np.mean((mean - mean_p) ** 2 + (sd - sd_p) ** 2)))
+        check(label, w["relation"], lhs, rhs, "violated", w)
+        # Not recomputed here: the mixtures' exact W-bar_2 (quantile quadrature), which the
+        # corrected statement is about. The ledger's quadrature value must be above the bound.
+        check(label + ": Gelbrich lower bound <= the ledger's quadrature W-bar_2", "<=", lhs,
+              v["lhs_by_quadrature"], "holds")
 )PY";
 
 struct Kind {
@@ -294,33 +399,125 @@ struct Kind {
   std::string_view python;  // the function(s)
 };
 
-constexpr Kind kKinds[] = {
+// In the order the scripts define them. Not constexpr: three kinds live in witnesses_*.cc (their
+// string_views are constant-initialised, so they are set before this array).
+const Kind kKinds[] = {
     {"gaussian_transport_entropy", kGaussianTransportEntropy},
     {"b1_variance_ratio", kB1VarianceRatio},
-    {"forward_prox_memory", kForwardProxMemory},
+    {"forward_prox", kForwardProx},
+    {"reverse_prox", witness_kinds::kReverseProx},
+    {"prox_memory", kProxMemory},
+    {"b3_exact_moments", witness_kinds::kB3ExactMoments},
     {"b2_second_moment", kB2SecondMoment},
+    {"b4_discounted_lqr", witness_kinds::kB4DiscountedLqr},
+    {"fusion_replay", witness_kinds::kFusionReplay},
+    {"sinkhorn_fusion", witness_kinds::kSinkhornFusion},
+    {"categorical_memory", witness_kinds::kCategoricalMemory},
+    {"mixture_quantile", witness_kinds::kMixtureQuantile},
 };
 
-// A reading the generator covers: the claim, the start of the reading's name, its kind, the call
-// (W: the witness, LABEL: its label) and how many checks the call records.
+// A reading the generator covers: the claim, the start of the reading's name, the kinds its call
+// needs, and the call (W: the witness, LABEL: its label).
 struct Template {
   std::string_view claim;
   std::string_view reading_prefix;
-  std::string_view kind;
+  std::array<std::string_view, 3> kinds;
   std::string_view call;
 };
 
+constexpr std::string_view kMemory = "prox_memory";
+
 constexpr Template kTemplates[] = {
-    {"B5", "uniform c_TE", "gaussian_transport_entropy",
+    {"B5",
+     "uniform c_TE",
+     {"gaussian_transport_entropy"},
      R"(transport_entropy(W, LABEL, "candidate"))"},
-    {"B5", "constant from the first argument", "gaussian_transport_entropy",
+    {"B5",
+     "constant from the first argument",
+     {"gaussian_transport_entropy"},
      R"(transport_entropy(W, LABEL, "first_std"))"},
-    {"B.1", "R2:", "b1_variance_ratio", "b1_variance_ratio(W, LABEL)"},
-    {"B.2", "RV:", "b2_second_moment", "b2_second_moment(W, LABEL)"},
-    {"B.2", "RC:", "b2_second_moment", "b2_second_moment(W, LABEL)"},
-    {"C.1", "forward KL", "forward_prox_memory", "memory_contraction_forward(W, LABEL)"},
-    {"fixed-point", "Φ_η π* = π* for constant η ∈ (0, 1], ν ≠ π*, forward KL",
-     "forward_prox_memory", "fixed_point_forward(W, LABEL)"},
+    {"B.1", "R2:", {"b1_variance_ratio"}, "b1_variance_ratio(W, LABEL)"},
+    {"B.2", "RV:", {"b2_second_moment"}, "b2_second_moment(W, LABEL)"},
+    {"B.2", "RC:", {"b2_second_moment"}, "b2_second_moment(W, LABEL)"},
+    {"B.3", "R1:", {"b3_exact_moments"}, R"(b3_theorem(W, LABEL, "R1"))"},
+    {"B.3", "R2:", {"b3_exact_moments"}, R"(b3_theorem(W, LABEL, "R2"))"},
+    {"B.3", "R3b:", {"b3_exact_moments"}, R"(b3_theorem(W, LABEL, "R3b"))"},
+    {"B.3", "R3c:", {"b3_exact_moments"}, R"(b3_theorem(W, LABEL, "R3c"))"},
+    {"B.3", "R5:", {"b3_exact_moments"}, R"(b3_theorem(W, LABEL, "R5"))"},
+    {"B.4", "R1 (B.4a)", {"b4_discounted_lqr"}, R"(b4_lemma(W, LABEL, "R1"))"},
+    {"B.4", "R2 (B.4a)", {"b4_discounted_lqr"}, R"(b4_lemma(W, LABEL, "R2"))"},
+    {"B.4", "R3 (B.4a)", {"b4_discounted_lqr"}, R"(b4_lemma(W, LABEL, "R3"))"},
+    {"B.4", "R4 (B.4a)", {"b4_discounted_lqr"}, R"(b4_lemma(W, LABEL, "R4"))"},
+    {"B.4",
+     "(B.4c) sufficient condition, J the return",
+     {"b4_discounted_lqr"},
+     R"(b4_lemma(W, LABEL, "B4c_return"))"},
+    {"B.4",
+     "(B.4c) sufficient condition, J of eq. 32",
+     {"b4_discounted_lqr"},
+     R"(b4_lemma(W, LABEL, "B4c_eq32"))"},
+    {"C.1",
+     "forward KL",
+     {"forward_prox", "reverse_prox", kMemory},
+     "memory_contraction(W, LABEL)"},
+    {"C.1",
+     "reverse KL",
+     {"forward_prox", "reverse_prox", kMemory},
+     "memory_contraction(W, LABEL)"},
+    {"C.1",
+     "remark (ii)",
+     {"forward_prox", "reverse_prox", kMemory},
+     "memory_local_modulus(W, LABEL)"},
+    {"C.1",
+     "categorical:",
+     {"sinkhorn_fusion", "categorical_memory"},
+     "categorical_contraction(W, LABEL)"},
+    {"C.2",
+     "parameter interpolation",
+     {"forward_prox", "reverse_prox", kMemory},
+     R"(pseudo_contraction(W, LABEL, "interpolation"))"},
+    {"C.2",
+     "mixture of T and M_π",
+     {"forward_prox", "reverse_prox", kMemory},
+     R"(pseudo_contraction(W, LABEL, "mixture"))"},
+    {"C.3",
+     "remark (iv)",
+     {"sinkhorn_fusion", "categorical_memory"},
+     "kl_prox_not_contraction(W, LABEL)"},
+    {"C.3", "proof step", {"forward_prox", "reverse_prox", kMemory}, "phi_fixed_point(W, LABEL)"},
+    {"fixed-point",
+     "Φ_η π* = π* for constant η ∈ (0, 1], ν ≠ π*",
+     {"forward_prox", "reverse_prox", kMemory},
+     "phi_fixed_point(W, LABEL)"},
+    {"fixed-point",
+     "tabular: greedy",
+     {"sinkhorn_fusion", "categorical_memory"},
+     "tabular_greedy_flip(W, LABEL)"},
+    {"fixed-point",
+     "tabular:",
+     {"sinkhorn_fusion", "categorical_memory"},
+     "tabular_fixed_point(W, LABEL)"},
+    {"fixed-point",
+     "pseudo-contraction with Lemma C.2",
+     {"forward_prox", "reverse_prox", kMemory},
+     R"(pseudo_contraction(W, LABEL, "interpolation"))"},
+    {"fusion-forms",
+     "eq. 9 vs App. B d_t, one fixed beta",
+     {"fusion_replay"},
+     R"(fusion_forms(W, LABEL, "fixed"))"},
+    {"fusion-forms",
+     "eq. 9 vs App. E eq. 45 with lambda_t = beta_t",
+     {"fusion_replay"},
+     R"(fusion_forms(W, LABEL, "gate"))"},
+    {"fusion-forms",
+     "App. B at the parameter level",
+     {"fusion_replay"},
+     R"(fusion_forms(W, LABEL, "parameter"))"},
+    {"alg3-fusion", "G1 ", {"forward_prox", "sinkhorn_fusion"}, R"(alg3_gaussian(W, LABEL, "G1"))"},
+    {"alg3-fusion", "G2 ", {"forward_prox", "sinkhorn_fusion"}, R"(alg3_gaussian(W, LABEL, "G2"))"},
+    {"alg3-fusion", "G3 ", {"forward_prox", "sinkhorn_fusion"}, R"(alg3_gaussian(W, LABEL, "G3"))"},
+    {"eq15-closed-form", "D:", {"mixture_quantile"}, "eq15_mixture_not_gaussian(W, LABEL)"},
+    {"alg3-fusion", "C1 ", {"sinkhorn_fusion"}, "alg3_categorical(W, LABEL)"},
 };
 
 // Why a claim's readings have no script (yet): the kind of computation its witness needs.
@@ -328,33 +525,20 @@ const std::map<std::string, std::string>& Reasons() {
   static const std::map<std::string, std::string> reasons = {
       {"B.1", "no template for this reading's kind"},
       {"B.2", "no template for this reading's kind"},
-      {"B.3",
-       "exact moment propagation of T steps of stochastic ascent/descent: template not "
-       "written yet"},
-      {"B.4", "discounted LQR values and gradients (Lyapunov solves): template not written yet"},
-      {"C.1",
-       "the reverse-KL readings need M_pi's 1-D global root search, remark (ii) a local "
-       "modulus, the categorical readings the categorical prox: template not written yet"},
-      {"C.2",
-       "needs T's values with their exact modulus, M_pi (reverse direction a root search) and "
-       "the Gelbrich bound of a mixture: template not written yet"},
-      {"C.3",
-       "needs M_pi (proof step) and the KL-prox policy improvement of a tabular MDP "
-       "(remark iv): template not written yet"},
-      {"fixed-point",
-       "the reverse-KL readings need M_pi's 1-D global root search, the tabular ones the "
-       "categorical prox and a tabular policy improvement T: template not written yet"},
+      {"B.3", "no template for this reading's kind"},
+      {"B.4", "no template for this reading's kind"},
+      {"C.1", "no template for this reading's kind"},
+      {"C.2", "no template for this reading's kind"},
+      {"C.3", "no template for this reading's kind"},
+      {"fixed-point", "no template for this reading's kind"},
       {"E",
        "certified lower bounds of least-squares residuals (interval arithmetic): not "
        "portable to a short script"},
       {"eq15-closed-form",
-       "reading C is a Galois-group argument (S_8, no radicals), not a "
-       "numeric inequality; reading D needs a mixture's quantile function: "
-       "template not written yet"},
-      {"alg3-fusion", "Sinkhorn plans over the stored samples: template not written yet"},
-      {"fusion-forms",
-       "replays Alg. 2's retrieval, gate and fusion over the stored sequence: "
-       "template not written yet"},
+       "reading C is a Galois-group argument (the degree-8 polynomial of the reverse prox's "
+       "stationarity has group S_8, so no radicals): not numeric"},
+      {"alg3-fusion", "no template for this reading's kind"},
+      {"fusion-forms", "no template for this reading's kind"},
       {"B5", "no template for this reading's kind"},
   };
   return reasons;
@@ -418,7 +602,8 @@ WitnessSet GenerateWitnesses(const nlohmann::json& ledger) {
       for (const char* key : {"relation", "lhs", "rhs", "values"}) witness[key] = cx.at(key);
       const std::string text = witness.dump(2);
       MNEMO_CHECK(text.find("\"\"\"") == std::string::npos);
-      kinds.insert(t->kind);
+      for (std::string_view kind : t->kinds)
+        if (!kind.empty()) kinds.insert(kind);
       std::string call(t->call);
       call.replace(call.find("W,"), 2, fmt::format("W{},", covered));
       call.replace(call.find("LABEL"), 5, fmt::format("LABEL{}", covered));

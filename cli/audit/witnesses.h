@@ -8,6 +8,8 @@
 // `rhs` and `relation` verbatim; the generator holds one Python function per witness KIND (closed-
 // form Gaussian W2 vs KL, exact rational variance ratio, ...) and never a witness number. A reading
 // whose kind has no template is listed as "no portable witness: <reason>", never skipped silently.
+// The kinds live in witnesses.cc and witnesses_{appendix_b,appendix_c,fusion}.cc
+// (witnesses_kinds.h).
 #pragma once
 
 #include <nlohmann/json.hpp>

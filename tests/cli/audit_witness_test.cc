@@ -20,12 +20,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// B.1, B.2 and B5 have templates for all their refuted readings, C.1 for one (the others must be
-// listed with a reason), fusion-forms for none (listed with a reason). A subset keeps the test at
-// a few seconds; tests/witnesses/ runs the whole ledger.
-const std::vector<std::string> kWitnessClaims = {"--claim", "B5",          "--claim", "B.1",
-                                                 "--claim", "B.2",         "--claim", "C.1",
-                                                 "--claim", "fusion-forms"};
+// B.1, B.2, B5, C.1 and fusion-forms have templates for all their refuted readings, E for none
+// (listed with a reason). A subset
+// of quick claims keeps the test at a few seconds; tests/witnesses/ runs the whole ledger, every
+// script and a mutation of each.
+const std::vector<std::string> kWitnessClaims = {"--claim", "B5",           "--claim", "B.1",
+                                                 "--claim", "B.2",          "--claim", "C.1",
+                                                 "--claim", "fusion-forms", "--claim", "E"};
 
 std::string WitnessReadFile(const fs::path& path) {
   std::ifstream in(path);
@@ -62,22 +63,23 @@ TEST(AuditWitness, GenerationIsDeterministicAndListsEveryClaim) {
   ASSERT_TRUE(ra.Exited() && ra.exit_code == 0) << ra.Describe() << ra.err;
   const RunResult rb = WitnessEmit(b);
   ASSERT_TRUE(rb.Exited() && rb.exit_code == 0) << rb.Describe() << rb.err;
-  for (const char* file : {"B5.py", "B_1.py", "B_2.py", "C_1.py", "index.txt"}) {
+  for (const char* file : {"B5.py", "B_1.py", "B_2.py", "C_1.py", "fusion_forms.py", "index.txt"}) {
     ASSERT_TRUE(fs::exists(a / file)) << file;
     EXPECT_EQ(WitnessReadFile(a / file), WitnessReadFile(b / file)) << file;
   }
-  EXPECT_FALSE(fs::exists(a / "fusion_forms.py"));
+  EXPECT_FALSE(fs::exists(a / "E.py"));
   const std::string index = WitnessReadFile(a / "index.txt");
   EXPECT_NE(index.find("B5: B5.py (2 reading(s))"), std::string::npos) << index;
   EXPECT_NE(index.find("B.1: B_1.py (1 reading(s))"), std::string::npos) << index;
-  EXPECT_NE(index.find("C.1: C_1.py (1 reading(s))"), std::string::npos) << index;
-  EXPECT_NE(index.find("C.1 / reverse KL(π ‖ π') (App. C as written): no portable witness: "),
-            std::string::npos)
-      << index;
+  // C.1: forward, reverse, the reverse prox's tie, remark (ii) and both categorical readings.
+  EXPECT_NE(index.find("C.1: C_1.py (6 reading(s))"), std::string::npos) << index;
+  EXPECT_EQ(index.find("C.1 / "), std::string::npos) << index;  // no reading left without one
   EXPECT_NE(index.find("B.2: B_2.py (2 reading(s))"), std::string::npos) << index;
-  EXPECT_NE(index.find("fusion-forms: no portable witness: "), std::string::npos) << index;
+  EXPECT_NE(index.find("fusion-forms: fusion_forms.py (3 reading(s))"), std::string::npos) << index;
+  EXPECT_NE(index.find("E: no portable witness: certified lower bounds"), std::string::npos)
+      << index;
   // The command prints the index too.
-  EXPECT_NE(ra.out.find("fusion-forms: no portable witness: "), std::string::npos) << ra.out;
+  EXPECT_NE(ra.out.find("E: no portable witness: "), std::string::npos) << ra.out;
   // The scripts carry the ledger's numbers, the generator's templates none of them: B5's
   // candidate constant appears in the script only inside the embedded witness.
   const std::string b5 = WitnessReadFile(a / "B5.py");
@@ -94,7 +96,7 @@ TEST(AuditWitness, ScriptsReproduceAndAMutatedNumberFails) {
   const fs::path dir = WitnessTempDir("m");
   const RunResult r = WitnessEmit(dir);
   ASSERT_TRUE(r.Exited() && r.exit_code == 0) << r.Describe() << r.err;
-  for (const char* file : {"B5.py", "B_1.py", "B_2.py", "C_1.py"}) {
+  for (const char* file : {"B5.py", "B_1.py", "B_2.py", "C_1.py", "fusion_forms.py"}) {
     const RunResult py =
         RunBinary("/usr/bin/python3", {(dir / file).string()}, RunOptions().Timeout(60));
     EXPECT_TRUE(py.Exited() && py.exit_code == 0) << file << ": " << py.Describe() << "\n"
@@ -102,13 +104,15 @@ TEST(AuditWitness, ScriptsReproduceAndAMutatedNumberFails) {
   }
   // One witness value edited: B.1's beta (the violation's lhs no longer matches the ledger's), B5's
   // stored c_TE (no longer 2 max sigma^2), B.2's rho (the cross moment and chi change), C.1's
-  // lambda (M_pi and both sides change).
+  // lambda (M_pi and both sides change), fusion-forms' fixed beta (eq. 9 and the convex form
+  // change).
   struct Mutation {
     const char* file;
     const char* key;
   };
-  for (const Mutation& m : {Mutation{"B_1.py", "beta_mix"}, Mutation{"B5.py", "c_TE"},
-                            Mutation{"B_2.py", "rho_corr"}, Mutation{"C_1.py", "lambda_prox"}}) {
+  for (const Mutation& m :
+       {Mutation{"B_1.py", "beta_mix"}, Mutation{"B5.py", "c_TE"}, Mutation{"B_2.py", "rho_corr"},
+        Mutation{"C_1.py", "lambda_prox"}, Mutation{"fusion_forms.py", "beta_fixed"}}) {
     SCOPED_TRACE(m.file);
     std::string text = WitnessReadFile(dir / m.file);
     const std::regex number("(\"" + std::string(m.key) + "\": )([-0-9.eE+]+)");

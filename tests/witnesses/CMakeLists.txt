@@ -1,6 +1,7 @@
 # The audit's portable witnesses (docs/audit-witnesses.md): `mnemo audit --emit-witnesses` into the
-# build tree, then every generated script with Debian's python3 (numpy + fractions). Label `cli`;
-# about 10 s (the default-depth audit, then a second for the scripts).
+# build tree, then every generated script with Debian's python3 (numpy + fractions), then two
+# edited copies of each (run_witnesses.cmake, mutate.py), which must fail. Label `cli`; about 10 s
+# for the default-depth audit, then a few seconds for the scripts.
 #
 # Not registered in sanitizer builds: the full audit under ASan/UBSan takes minutes, and what is
 # C++ here (the generator and --emit-witnesses) runs under the sanitizers in tests_cli
@@ -20,5 +21,6 @@ add_test(NAME witnesses.run_all
                  -DMNEMO=$<TARGET_FILE:mnemo>
                  -DPYTHON=${MNEMO_WITNESS_PYTHON}
                  -DOUT=${CMAKE_CURRENT_BINARY_DIR}/witnesses
+                 -DMUTATE=${CMAKE_CURRENT_SOURCE_DIR}/mutate.py
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/run_witnesses.cmake)
 set_tests_properties(witnesses.run_all PROPERTIES LABELS cli TIMEOUT 300)

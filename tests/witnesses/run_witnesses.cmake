@@ -1,14 +1,37 @@
-# cmake -DMNEMO=... -DPYTHON=... -DOUT=... -P run_witnesses.cmake
+# cmake -DMNEMO=... -DPYTHON=... -DOUT=... -DMUTATE=.../mutate.py -P run_witnesses.cmake
 # Emits the witnesses of the whole default-depth ledger into OUT, then runs every script; fails if
 # the audit fails, if a script exits non-zero, or if a line of index.txt names neither a script
-# that exists nor a reason.
+# that exists nor a reason. Then, per script, two edited copies must FAIL (exit non-zero, a FAIL
+# line): one with the first witness's ledger `lhs` halved, one with the witness number below
+# halved (a number that enters the recomputation). A script without an entry below fails the test,
+# so a new kind must name one.
+set(mutation_B5.py c_TE)
+set(mutation_B_1.py beta_mix)
+set(mutation_B_2.py rho_corr)
+set(mutation_B_3.py beta_mix)
+set(mutation_B_4.py lambda)
+set(mutation_C_1.py lambda_prox)
+set(mutation_C_2.py lambda_prox)
+set(mutation_C_3.py eta)
+set(mutation_fixed_point.py eta)
+set(mutation_eq15_closed_form.py z)
+set(mutation_fusion_forms.py beta_fixed)
+set(mutation_alg3_fusion.py rho)
 file(REMOVE_RECURSE ${OUT})
 execute_process(COMMAND ${MNEMO} audit --emit-witnesses ${OUT}
                 RESULT_VARIABLE audit_rc OUTPUT_VARIABLE audit_out ERROR_VARIABLE audit_err)
 if(NOT audit_rc EQUAL 0)
   message(FATAL_ERROR "mnemo audit --emit-witnesses failed (${audit_rc}):\n${audit_out}\n${audit_err}")
 endif()
-file(STRINGS ${OUT}/index.txt index_lines ENCODING UTF-8)
+# One list element per line. Brackets are replaced first: CMake's list splitting does not split
+# inside [...], so an unbalanced bracket in a reading's name ("η ∈ (0, 1]") would merge the lines
+# after it into one element and their scripts would silently not run.
+file(READ ${OUT}/index.txt index_text)
+string(REPLACE "[" "(" index_text "${index_text}")
+string(REPLACE "]" ")" index_text "${index_text}")
+string(REPLACE ";" "," index_text "${index_text}")
+string(REGEX REPLACE "\n$" "" index_text "${index_text}")
+string(REPLACE "\n" ";" index_lines "${index_text}")
 list(LENGTH index_lines index_count)
 if(index_count EQUAL 0)
   message(FATAL_ERROR "${OUT}/index.txt is empty")
@@ -27,6 +50,25 @@ foreach(line IN LISTS index_lines)
       message(FATAL_ERROR "${CMAKE_MATCH_2} did not reproduce its witnesses (exit ${py_rc}):\n${py_out}\n${py_err}")
     endif()
     math(EXPR scripts_run "${scripts_run} + 1")
+    set(script_name ${CMAKE_MATCH_2})
+    if(NOT DEFINED mutation_${script_name})
+      message(FATAL_ERROR "no mutation key for ${script_name}: add set(mutation_${script_name} <key>) to run_witnesses.cmake")
+    endif()
+    foreach(key lhs ${mutation_${script_name}})
+      set(mutated ${OUT}/mutated/${script_name})
+      file(MAKE_DIRECTORY ${OUT}/mutated)
+      execute_process(COMMAND ${PYTHON} -B ${MUTATE} ${script} ${mutated} ${key}
+                      RESULT_VARIABLE mut_rc OUTPUT_VARIABLE mut_out ERROR_VARIABLE mut_err)
+      if(NOT mut_rc EQUAL 0)
+        message(FATAL_ERROR "mutate.py ${script_name} ${key} failed:\n${mut_out}\n${mut_err}")
+      endif()
+      execute_process(COMMAND ${PYTHON} -B ${mutated}
+                      RESULT_VARIABLE py_rc OUTPUT_VARIABLE py_out ERROR_VARIABLE py_err)
+      if(py_rc EQUAL 0 OR NOT py_out MATCHES "(^|\n)FAIL ")
+        message(FATAL_ERROR "${script_name} with ${key} edited does not fail with a FAIL line (exit ${py_rc}):\n${py_out}\n${py_err}")
+      endif()
+      message(STATUS "${script_name} with ${key} halved: fails, as it must")
+    endforeach()
   elseif(line MATCHES ": no portable witness: .+$" OR line MATCHES "\\(neither refuted nor corrected\\): no witness emitted$")
     message(STATUS "${line}")
   else()
@@ -35,5 +77,11 @@ foreach(line IN LISTS index_lines)
 endforeach()
 if(scripts_run EQUAL 0)
   message(FATAL_ERROR "no witness script was generated")
+endif()
+# Every script written was run (none hidden from the loop above).
+file(GLOB written_scripts ${OUT}/*.py)
+list(LENGTH written_scripts scripts_written)
+if(NOT scripts_written EQUAL scripts_run)
+  message(FATAL_ERROR "${scripts_written} scripts written, ${scripts_run} run")
 endif()
 message(STATUS "${scripts_run} witness script(s) reproduce")
