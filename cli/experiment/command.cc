@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli/experiment/report_command.h"
+#include "cli/experiment/run_command.h"
 
 namespace mnemo::experimentcli {
 
@@ -10,6 +11,8 @@ void AddExperimentCommand(CLI::App& app) {
   CLI::App* experiment =
       app.add_subcommand("experiment", "run, plan and report suites of training runs");
   experiment->require_subcommand(1);
+  AddRunSubcommand(*experiment);
+  AddPlanSubcommand(*experiment);
   AddReportSubcommand(*experiment);
 }
 
