@@ -135,6 +135,42 @@ BENCHMARK(BM_MlpForwardBackward)
     ->ArgNames({"hidden", "input_grad", "path"})
     ->ArgsProduct({{64, 256}, {0, 1}, kPathArgs});
 
+// The MinAtar torso as PPO's actor builds it (ppo.network minatar_conv, ppo.h): a 4×10×10 grid
+// (Breakout's channels) → 3×3 conv, 16 filters → ReLU → 128 → 3 logits, forward then backward
+// with parameter gradients on a minibatch of 128 (the gymnax_minatar preset's 1024 / 8), no
+// dL/dx. FLOPS counts the conv's three products on its im2col matrix (2·F·C·k²·B·OH·OW each;
+// the input gradient is not taken) and the Linear layers' forward, dW and dX products (the first
+// layer's dX too: the conv's δ needs it).
+void BM_MinAtarConvForwardBackward(benchmark::State& state) {
+  if (!UsePath(state, 0)) return;
+  constexpr Eigen::Index kMinibatch = 128;
+  MlpOptions o;
+  o.conv = mnemo::nn::Conv2dShape{4, 10, 10, 16, 3};
+  o.input_dim = o.conv->input_size();
+  o.hidden = {128};
+  o.output_dim = 3;
+  Mlp net(o);
+  mnemo::Rng rng(3);
+  mnemo::nn::InitOrthogonal(net, 1.4142135623730951, 0.01, 0.0f, rng);
+  Eigen::MatrixXf x(o.input_dim, kMinibatch);
+  for (Eigen::Index i = 0; i < x.size(); ++i) x.data()[i] = rng.Uniform01() < 0.1 ? 1.0f : 0.0f;
+  const Eigen::MatrixXf dy = Random(3, kMinibatch, rng);
+  for (auto _ : state) {
+    net.Forward(x);
+    net.Backward(dy, ParamGrad::kOverwrite, false);
+    benchmark::DoNotOptimize(net.grads().data());
+    benchmark::ClobberMemory();
+  }
+  const mnemo::nn::Conv2dShape& c = *o.conv;
+  double flops = 2.0 * 2.0 * c.filters * c.patch_size() * c.positions() * kMinibatch;
+  for (int l = 0; l < net.num_layers(); ++l) {
+    const double mnk = 2.0 * net.layer_in(l) * net.layer_out(l) * kMinibatch;
+    flops += 3.0 * mnk;  // forward, dW, and dX (the conv's δ needs W_0ᵀ δ_0 too)
+  }
+  SetFlops(state, flops);
+}
+BENCHMARK(BM_MinAtarConvForwardBackward)->ArgName("path")->ArgsProduct({kPathArgs});
+
 // Forward only (acting / target computation).
 void BM_MlpForward(benchmark::State& state) {
   if (!UsePath(state, 1)) return;

@@ -39,6 +39,8 @@ void InitOrthogonal(Eigen::Ref<Eigen::MatrixXf> w, double gain, Rng& rng) {
 }
 
 void InitPyTorchDefault(Mlp& net, Rng& rng) {
+  // nn.Conv2d.reset_parameters is nn.Linear's on the F × (C·k·k) view: fan_in = C·k·k
+  if (net.conv()) InitLinearPyTorchDefault(net.conv_weight(), net.conv_bias(), rng);
   for (int l = 0; l < net.num_layers(); ++l)
     InitLinearPyTorchDefault(net.weight(l), net.bias(l), rng);
 }
@@ -47,6 +49,10 @@ void InitOrthogonal(Mlp& net, double hidden_gain, double output_gain, float bias
   RequireNonNegative(hidden_gain, "orthogonal.hidden_gain");
   RequireNonNegative(output_gain, "orthogonal.output_gain");
   RequireFinite(bias, "orthogonal.bias");
+  if (net.conv()) {  // the conv stage is a hidden layer: orthogonal_ on its F × (C·k·k) view
+    InitOrthogonal(net.conv_weight(), hidden_gain, rng);
+    net.conv_bias().setConstant(bias);
+  }
   for (int l = 0; l < net.num_layers(); ++l) {
     InitOrthogonal(net.weight(l), l + 1 < net.num_layers() ? hidden_gain : output_gain, rng);
     net.bias(l).setConstant(bias);

@@ -27,6 +27,9 @@ void InitLinearPyTorchDefault(Eigen::Ref<Eigen::MatrixXf> w,
 // W = gain · (orthonormal columns or rows); gain finite and >= 0 (InvalidArgument otherwise).
 void InitOrthogonal(Eigen::Ref<Eigen::MatrixXf> w, double gain, Rng& rng);
 
+// A conv stage (mlp.h) counts as the first hidden layer: its F × (C·k·k) weight (torch's
+// weight.view(F, −1), which is what both torch inits act on) is drawn like a Linear W, first.
+//
 // Every layer of `net`, first to last.
 void InitPyTorchDefault(Mlp& net, Rng& rng);
 // Hidden layers with `hidden_gain`, the last with `output_gain`, every bias = `bias` (CleanRL's

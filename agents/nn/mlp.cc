@@ -37,6 +37,13 @@ void MlpOptions::Validate(std::string_view field) const {
     ThrowInvalid(f + ".input_dim", "must be >= 1 (got " + std::to_string(input_dim) + ")");
   if (output_dim < 1)
     ThrowInvalid(f + ".output_dim", "must be >= 1 (got " + std::to_string(output_dim) + ")");
+  if (conv) {
+    conv->Validate(f + ".conv");
+    if (input_dim != conv->input_size())
+      ThrowInvalid(f + ".input_dim",
+                   "must equal conv channels·height·width = " + std::to_string(conv->input_size()) +
+                       " (got " + std::to_string(input_dim) + ")");
+  }
   for (std::size_t i = 0; i < hidden.size(); ++i)
     if (hidden[i] < 1)
       ThrowInvalid(f + ".hidden[" + std::to_string(i) + "]",
@@ -69,11 +76,12 @@ void MlpOptions::Validate(std::string_view field) const {
 
 Mlp::Mlp(MlpOptions options) : options_(std::move(options)) {
   options_.Validate();
-  // Layer l maps in_[l] → out_[l]; widths: input, hidden..., output.
-  std::vector<int> widths = {options_.input_dim};
+  // Layer l maps in_[l] → out_[l]; widths: input (the conv's output with a conv stage),
+  // hidden..., output. The conv's W and b come first in θ.
+  std::vector<int> widths = {options_.conv ? options_.conv->output_size() : options_.input_dim};
   widths.insert(widths.end(), options_.hidden.begin(), options_.hidden.end());
   widths.push_back(options_.output_dim);
-  Index offset = 0;
+  Index offset = options_.conv ? options_.conv->num_params() : 0;
   for (std::size_t l = 0; l + 1 < widths.size(); ++l) {
     in_.push_back(widths[l]);
     out_.push_back(widths[l + 1]);
@@ -111,6 +119,13 @@ void Mlp::EnsureCapacity(Index batch) {
   for (int l = 0; l < num_layers(); ++l) delta_[l].resize(Index{out_[l]} * batch);
   dx_.resize(Index{input_dim()} * batch);
   ones_ = Eigen::VectorXf::Ones(batch);
+  if (const Conv2dShape* s = conv()) {
+    conv_patches_.resize(Index{s->patch_size()} * s->positions() * batch);
+    conv_dpatches_.resize(conv_patches_.size());
+    conv_act_.resize(Index{s->output_size()} * batch);
+    conv_delta_.resize(conv_act_.size());
+    conv_ones_ = Eigen::VectorXf::Ones(Index{s->positions()} * batch);
+  }
 }
 
 ConstMatrixMap Mlp::Forward(const Eigen::Ref<const Eigen::MatrixXf>& x) {
@@ -135,10 +150,21 @@ void Mlp::ForwardColumns(const Eigen::Ref<const Eigen::MatrixXf>& x,
       << "Mlp::ForwardColumns: columns [" << begin << ", " << end << ") of a " << x.cols()
       << "-column input, prepared batch " << batch_;
   if (begin == end) return;
-  Columns(x_, input_dim(), begin, end) = x.middleCols(begin, end - begin);  // for dL/dW₀ = δ₀ xᵀ
+  const Conv2dShape* s = conv();
+  if (s) {
+    // h_c = act(conv(x)), the patches kept for dL/dW_c (conv2d.h)
+    const Index p = s->positions();
+    MatrixMap h = Columns(conv_act_, s->output_size(), begin, end);
+    Conv2dForward(*s, conv_weight(), conv_bias(), x.middleCols(begin, end - begin),
+                  Columns(conv_patches_, s->patch_size(), begin * p, end * p), h, ws);
+    ActivateInPlace(options_.activation, h);
+  } else {
+    Columns(x_, input_dim(), begin, end) = x.middleCols(begin, end - begin);  // for dL/dW₀ = δ₀ xᵀ
+  }
+  const Eigen::VectorXf& input0 = s ? conv_act_ : x_;  // the first Linear's input
   const int last = num_layers() - 1;
   for (int l = 0; l <= last; ++l) {
-    ConstMatrixMap h_prev = ConstColumns(l == 0 ? x_ : act_[l - 1], in_[l], begin, end);
+    ConstMatrixMap h_prev = ConstColumns(l == 0 ? input0 : act_[l - 1], in_[l], begin, end);
     const bool scaled_head = l == last && options_.head == OutputHead::kScaledTanh;
     // z_l = W_l h_{l−1} + b_l (the head's z goes to tanh_, its output a to act_)
     MatrixMap z = Columns(scaled_head ? tanh_ : act_[l], out_[l], begin, end);
@@ -191,9 +217,23 @@ void Mlp::BackwardColumns(const Eigen::Ref<const Eigen::MatrixXf>& dy,
     LinearInputGrad(weight(l), Columns(delta_[l], out_[l], begin, end), g, ws);
     ActivationBackwardInPlace(options_.activation, Columns(act_[l - 1], in_[l], begin, end), g);
   }
-  if (want_input_grad)  // dL/dx = W_0ᵀ δ_0
-    LinearInputGrad(weight(0), Columns(delta_[0], out_[0], begin, end),
-                    Columns(dx_, in_[0], begin, end), ws);
+  const Conv2dShape* s = conv();
+  if (!s) {
+    if (want_input_grad)  // dL/dx = W_0ᵀ δ_0
+      LinearInputGrad(weight(0), Columns(delta_[0], out_[0], begin, end),
+                      Columns(dx_, in_[0], begin, end), ws);
+    return;
+  }
+  // δ_c = W_0ᵀ δ_0 ⊙ act'(h_c), then dL/dx = col2im(W_cᵀ δ_c)
+  MatrixMap g = Columns(conv_delta_, in_[0], begin, end);
+  LinearInputGrad(weight(0), Columns(delta_[0], out_[0], begin, end), g, ws);
+  ActivationBackwardInPlace(options_.activation, Columns(conv_act_, in_[0], begin, end), g);
+  if (want_input_grad) {
+    const Index p = s->positions();
+    Conv2dInputGrad(*s, conv_weight(), g,
+                    Columns(conv_dpatches_, s->patch_size(), begin * p, end * p),
+                    Columns(dx_, input_dim(), begin, end), ws);
+  }
 }
 
 std::pair<Index, Index> Mlp::PartRows(Index rows, int part, int parts) {
@@ -210,12 +250,22 @@ void Mlp::ParamGradPart(int part, int parts, ParamGrad param_grad, GemmWorkspace
   if (param_grad == ParamGrad::kSkip) return;
   const Index batch = batch_;
   const bool accumulate = param_grad == ParamGrad::kAccumulate;
+  const Conv2dShape* s = conv();
+  if (s && part == 0) {
+    // dL/dW_c = δ_c Pᵀ, dL/db_c = δ_c 1 over every sample and position (whole, in part 0)
+    const Index p = s->positions();
+    Conv2dParamGrad(*s, ConstMatrixMap(conv_delta_.data(), s->output_size(), batch),
+                    ConstMatrixMap(conv_patches_.data(), s->patch_size(), batch * p),
+                    conv_ones_.head(batch * p), accumulate, conv_weight_grad(), conv_bias_grad(),
+                    ws);
+  }
   for (int l = 0; l < num_layers(); ++l) {
     const auto [r0, r1] = PartRows(out_[l], part, parts);
     if (r0 == r1) continue;
     // dL/dW_l = δ_l h_{l−1}ᵀ, dL/db_l = δ_l 1, rows [r0, r1)
     ConstMatrixMap d(delta_[l].data(), out_[l], batch);
-    ConstMatrixMap h_prev = ConstColumns(l == 0 ? x_ : act_[l - 1], in_[l], 0, batch);
+    ConstMatrixMap h_prev =
+        ConstColumns(l == 0 ? (s ? conv_act_ : x_) : act_[l - 1], in_[l], 0, batch);
     LinearParamGrad(d.middleRows(r0, r1 - r0), h_prev, ones_.head(batch), accumulate,
                     weight_grad(l).middleRows(r0, r1 - r0), bias_grad(l).segment(r0, r1 - r0), ws);
   }
@@ -241,6 +291,13 @@ void Mlp::RequireSameArchitecture(const Mlp& other, std::string_view field) cons
            std::string(ActivationName(b.activation)));
   if (a.head != b.head)
     differ("head", std::string(OutputHeadName(a.head)), std::string(OutputHeadName(b.head)));
+  auto conv_name = [](const std::optional<Conv2dShape>& c) {
+    if (!c) return std::string("no conv stage");
+    return "conv " + std::to_string(c->channels) + "x" + std::to_string(c->height) + "x" +
+           std::to_string(c->width) + " -> " + std::to_string(c->filters) + " filters " +
+           std::to_string(c->kernel) + "x" + std::to_string(c->kernel);
+  };
+  if (a.conv != b.conv) differ("conv", conv_name(a.conv), conv_name(b.conv));
 }
 
 void Mlp::CopyParamsFrom(const Mlp& other) {
@@ -250,8 +307,12 @@ void Mlp::CopyParamsFrom(const Mlp& other) {
 
 void Mlp::Save(std::ostream& out) const {
   BinaryWriter w(out);
-  w.Header(RecordKind::kMlp);
+  const Conv2dShape* s = conv();
+  w.Header(s ? RecordKind::kConvMlp : RecordKind::kMlp);
   w.U32(static_cast<std::uint32_t>(options_.input_dim));
+  if (s)
+    for (int v : {s->channels, s->height, s->width, s->filters, s->kernel})
+      w.U32(static_cast<std::uint32_t>(v));
   w.U32(static_cast<std::uint32_t>(options_.hidden.size()));
   for (int h : options_.hidden) w.U32(static_cast<std::uint32_t>(h));
   w.U32(static_cast<std::uint32_t>(options_.output_dim));
@@ -267,8 +328,16 @@ void Mlp::Save(std::ostream& out) const {
 void Mlp::Load(std::istream& in) {
   BinaryReader r(in);
   const std::string net = "this network";
-  r.Header(RecordKind::kMlp, "mlp");
+  const Conv2dShape* s = conv();
+  r.Header(s ? RecordKind::kConvMlp : RecordKind::kMlp, "mlp");
   r.ExpectU32(static_cast<std::uint32_t>(options_.input_dim), "mlp.input_dim", net);
+  if (s) {
+    r.ExpectU32(static_cast<std::uint32_t>(s->channels), "mlp.conv.channels", net);
+    r.ExpectU32(static_cast<std::uint32_t>(s->height), "mlp.conv.height", net);
+    r.ExpectU32(static_cast<std::uint32_t>(s->width), "mlp.conv.width", net);
+    r.ExpectU32(static_cast<std::uint32_t>(s->filters), "mlp.conv.filters", net);
+    r.ExpectU32(static_cast<std::uint32_t>(s->kernel), "mlp.conv.kernel", net);
+  }
   r.ExpectU32(static_cast<std::uint32_t>(options_.hidden.size()), "mlp.hidden.size", net);
   for (std::size_t i = 0; i < options_.hidden.size(); ++i)
     r.ExpectU32(static_cast<std::uint32_t>(options_.hidden[i]),

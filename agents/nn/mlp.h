@@ -1,14 +1,15 @@
 // A multilayer perceptron in float32 with a hand-written backward pass:
-//   x → Linear → act → … → Linear → act → Linear → head → y
-// with `hidden` sizes, one hidden activation (ReLU or Tanh) and an output head (identity for
-// critics, tanh, or the deterministic actor's ScaledTanh a = c + r ⊙ tanh z onto [low, high];
-// layers.h has every layer's equations).
+//   x → [Conv2d → act →] Linear → act → … → Linear → act → Linear → head → y
+// with an optional convolutional input stage (MlpOptions::conv, conv2d.h: the MinAtar torso is
+// conv {C, 10, 10, 16 filters, 3×3} then hidden {128}), `hidden` sizes, one hidden activation (ReLU
+// or Tanh) and an output head (identity for critics, tanh, or the deterministic actor's ScaledTanh
+// a = c + r ⊙ tanh z onto [low, high]; layers.h has every layer's equations).
 //
-// Parameters θ live in ONE flat float vector, layer by layer (W_l column-major, then b_l), and so
-// do their gradients: Adam, clipping, Polyak averaging and save/load are single loops over it.
-// Minibatches are column-major, features × batch (layers.h says why). Forward keeps the
-// post-activation values; Backward then gives dL/dθ and, when asked, dL/dx (the critic's input
-// gradient that DDPG/TD3 need for ∂Q/∂a).
+// Parameters θ live in ONE flat float vector, layer by layer (W_l column-major, then b_l; with a
+// conv stage its F × (C·k·k) weight and F bias come first), and so do their gradients: Adam,
+// clipping, Polyak averaging and save/load are single loops over it. Minibatches are column-major,
+// features × batch (layers.h says why). Forward keeps the post-activation values; Backward then
+// gives dL/dθ and, when asked, dL/dx (the critic's input gradient that DDPG/TD3 need for ∂Q/∂a).
 //
 // Allocation: the workspaces grow to the largest batch seen and are then reused, so Forward and
 // Backward do not touch the heap once a batch of that size or larger has been through both
@@ -19,11 +20,13 @@
 
 #include <Eigen/Core>
 #include <iosfwd>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
 
+#include "agents/nn/conv2d.h"
 #include "agents/nn/gemm.h"
 #include "agents/nn/layers.h"
 
@@ -38,6 +41,11 @@ struct MlpOptions {
   // kScaledTanh only: the action bounds, output_dim entries each, finite, low < high.
   std::vector<float> action_low;
   std::vector<float> action_high;
+  // Optional convolutional input stage (default none: a plain MLP, bit for bit as before). When
+  // set, x (input_dim = conv->input_size(), read in conv2d.h's (row, col, channel) order) goes
+  // through the convolution and the hidden activation, and its output_size() features feed the
+  // first Linear layer. num_layers(), weight(l) etc. still count the Linear layers only.
+  std::optional<Conv2dShape> conv;
 
   // Throws InvalidArgument("<field>.<member>: …") naming the value.
   void Validate(std::string_view field = "mlp") const;
@@ -63,6 +71,18 @@ class Mlp {
   int input_dim() const { return options_.input_dim; }
   int output_dim() const { return options_.output_dim; }
   int num_layers() const { return static_cast<int>(in_.size()); }  // Linear layers
+  // The conv stage (nullptr without one), its W (F × C·k·k, column-major) and b inside θ, and
+  // their gradients inside grads() (conv2d.h has the layout).
+  const Conv2dShape* conv() const { return options_.conv ? &*options_.conv : nullptr; }
+  MatrixMap conv_weight() { return ConvMap(params_); }
+  ConstMatrixMap conv_weight() const { return {params_.data(), conv_rows(), conv_cols()}; }
+  Eigen::Map<Eigen::VectorXf> conv_bias() {
+    return {params_.data() + conv_b_offset(), conv_rows()};
+  }
+  MatrixMap conv_weight_grad() { return ConvMap(grads_); }
+  Eigen::Map<Eigen::VectorXf> conv_bias_grad() {
+    return {grads_.data() + conv_b_offset(), conv_rows()};
+  }
   int layer_in(int l) const { return in_[l]; }
   int layer_out(int l) const { return out_[l]; }
   Eigen::Index num_params() const { return params_.size(); }
@@ -100,6 +120,8 @@ class Mlp {
   ConstMatrixMap input_grad() const { return {dx_.data(), input_dim(), batch_}; }
 
   // The same passes split between two threads that share this network (TD3Options::threads = 2).
+  // With a conv stage the ranged calls work the same way: im2col, the conv product and col2im are
+  // per column, and the conv's dW and db go whole to part 0.
   // The samples of a minibatch are independent in the forward pass and in the backward pass down
   // to δ_l = dL/dz_l, so there each thread takes a range of COLUMNS; dL/dθ sums over the samples,
   // so there each thread takes a range of ROWS of every dW_l and db_l, each entry still summed
@@ -145,6 +167,10 @@ class Mlp {
 
  private:
   void EnsureCapacity(Eigen::Index batch);
+  Eigen::Index conv_rows() const { return options_.conv ? options_.conv->filters : 0; }
+  Eigen::Index conv_cols() const { return options_.conv ? options_.conv->patch_size() : 0; }
+  Eigen::Index conv_b_offset() const { return conv_rows() * conv_cols(); }
+  MatrixMap ConvMap(Eigen::VectorXf& v) { return {v.data(), conv_rows(), conv_cols()}; }
 
   MlpOptions options_;
   std::vector<int> in_, out_;                      // per Linear layer
@@ -161,6 +187,12 @@ class Mlp {
   std::vector<Eigen::VectorXf> delta_;  // δ_l = dL/dz_l of each layer (out_l × B)
   Eigen::VectorXf dx_;                  // dL/dx
   Eigen::VectorXf ones_;                // 1 (B), for dL/db = δ 1
+  // Conv stage only (empty otherwise).
+  Eigen::VectorXf conv_patches_;   // im2col(x) (C·k·k × B·OH·OW)
+  Eigen::VectorXf conv_act_;       // act(conv(x)) (F·OH·OW × B), the first Linear's input
+  Eigen::VectorXf conv_delta_;     // dL/d(conv output before act)
+  Eigen::VectorXf conv_dpatches_;  // dL/dP for dL/dx
+  Eigen::VectorXf conv_ones_;      // 1 (B·OH·OW), for dL/db of the conv
   GemmWorkspace gemm_;
 };
 

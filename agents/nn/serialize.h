@@ -5,6 +5,8 @@
 //   Mlp  (kind 1): u32 input_dim · u32 n_hidden · u32 hidden[n_hidden] · u32 output_dim ·
 //                  u32 activation · u32 head · u32 n_bounds · f32 low[n_bounds] · f32
 //                  high[n_bounds] · u64 n_params · f32 θ[n_params]
+//   ConvMlp (kind 3): an Mlp with a conv input stage (mlp.h): as kind 1 with u32 channels · u32
+//                  height · u32 width · u32 filters · u32 kernel after input_dim
 //   Adam (kind 2): f64 learning_rate · f64 beta1 · f64 beta2 · f64 eps · i64 step · u64 n ·
 //                  f32 m[n] · f32 v[n]
 // Records are self-delimiting, so a checkpoint can put several of them one after the other in one
@@ -22,7 +24,7 @@ namespace mnemo::nn {
 
 inline constexpr char kFormatMagic[8] = {'M', 'N', 'E', 'M', 'O', '-', 'N', 'N'};
 inline constexpr std::uint32_t kFormatVersion = 1;
-enum class RecordKind : std::uint32_t { kMlp = 1, kAdam = 2 };
+enum class RecordKind : std::uint32_t { kMlp = 1, kAdam = 2, kConvMlp = 3 };
 
 class BinaryWriter {
  public:

@@ -17,6 +17,7 @@ nn::MlpOptions LogitsNetOptions(const CategoricalPolicyOptions& o) {
   m.hidden = o.hidden;
   m.output_dim = o.num_actions;
   m.activation = o.activation;
+  m.conv = o.conv;
   return m;
 }
 

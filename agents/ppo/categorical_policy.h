@@ -27,6 +27,7 @@ struct CategoricalPolicyOptions {
   int num_actions = 0;                                // n, required, >= 2
   std::vector<int> hidden = {64, 64};                 // CleanRL ppo.py actor 64-64
   nn::Activation activation = nn::Activation::kTanh;  // CleanRL: tanh
+  std::optional<nn::Conv2dShape> conv;                // conv input stage (mlp.h); none: MLP
 
   // InvalidArgument("<field>.<member>: … (got <value>)").
   void Validate(std::string_view field = "categorical_policy") const;

@@ -21,6 +21,7 @@ nn::MlpOptions MeanNetOptions(const DiagGaussianPolicyOptions& o) {
   m.output_dim = o.action_dim;
   m.activation = o.activation;
   m.head = o.mean_head;
+  m.conv = o.conv;
   return m;
 }
 

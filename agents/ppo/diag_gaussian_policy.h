@@ -36,7 +36,8 @@ struct DiagGaussianPolicyOptions {
   nn::Activation activation = nn::Activation::kTanh;  // CleanRL: tanh
   // The mean's output head: identity (CleanRL), tanh (XuanCe's activation_action).
   nn::OutputHead mean_head = nn::OutputHead::kIdentity;
-  double initial_std = 1.0;  // σ at initialisation, > 0 (CleanRL: ℓ = 0, σ = 1)
+  double initial_std = 1.0;             // σ at initialisation, > 0 (CleanRL: ℓ = 0, σ = 1)
+  std::optional<nn::Conv2dShape> conv;  // conv input stage of the mean net (mlp.h); none: MLP
 
   // InvalidArgument("<field>.<member>: … (got <value>)").
   void Validate(std::string_view field = "gaussian_policy") const;

@@ -24,12 +24,19 @@ void RequireAtLeast(std::int64_t v, std::int64_t lo, const std::string& field) {
     ThrowInvalid(field, "must be >= " + std::to_string(lo) + " (got " + std::to_string(v) + ")");
 }
 
+// The conv stage of each network (none for the MLP torso).
+std::optional<nn::Conv2dShape> TorsoConv(int obs_dim, const PPOOptions& o) {
+  if (o.network == PpoNetwork::kMlp) return std::nullopt;
+  return MinAtarConvShape(obs_dim, "ppo.network");
+}
+
 nn::MlpOptions CriticOptions(int obs_dim, const PPOOptions& o) {
   nn::MlpOptions m;
   m.input_dim = obs_dim;
   m.hidden = o.critic_hidden;
   m.output_dim = 1;
   m.activation = o.activation;
+  m.conv = TorsoConv(obs_dim, o);
   return m;
 }
 
@@ -41,6 +48,7 @@ DiagGaussianPolicyOptions GaussianOptions(int obs_dim, int action_dim, const PPO
   g.activation = o.activation;
   g.mean_head = o.mean_head;
   g.initial_std = o.initial_std;
+  g.conv = TorsoConv(obs_dim, o);
   return g;
 }
 
@@ -50,6 +58,7 @@ CategoricalPolicyOptions CategoricalOptions(int obs_dim, int num_actions, const 
   c.num_actions = num_actions;
   c.hidden = o.actor_hidden;
   c.activation = o.activation;
+  c.conv = TorsoConv(obs_dim, o);
   return c;
 }
 
@@ -64,6 +73,34 @@ int ValidatedActionDim(int action_dim, PolicyKind kind) {
 }
 
 }  // namespace
+
+std::string_view PpoNetworkName(PpoNetwork n) {
+  switch (n) {
+    case PpoNetwork::kMlp:
+      return "mlp";
+    case PpoNetwork::kMinAtarConv:
+      return "minatar_conv";
+  }
+  return "?";
+}
+
+PpoNetwork ParsePpoNetwork(std::string_view name, std::string_view field) {
+  for (PpoNetwork n : {PpoNetwork::kMlp, PpoNetwork::kMinAtarConv})
+    if (PpoNetworkName(n) == name) return n;
+  ThrowInvalid(field,
+               "unknown network, expected mlp or minatar_conv (got " + std::string(name) + ")");
+}
+
+nn::Conv2dShape MinAtarConvShape(int obs_dim, std::string_view field) {
+  constexpr int kCells = 10 * 10;  // MinAtar's 10×10 grid
+  if (obs_dim < kCells || obs_dim % kCells != 0)
+    ThrowInvalid(field,
+                 "minatar_conv needs a 10x10xC grid observation (obs_dim a positive "
+                 "multiple of 100), got an observation of dimension " +
+                     std::to_string(obs_dim));
+  // C×10×10 → 16 filters, 3×3, stride 1, valid → 16×8×8 (specs/minatar.md §8.1)
+  return nn::Conv2dShape{obs_dim / kCells, 10, 10, 16, 3};
+}
 
 PPOOptions PPOOptions::CleanRLContinuous() {
   return PPOOptions{};  // every default above is CleanRL's ppo_continuous_action.py
@@ -133,6 +170,30 @@ PPOOptions PPOOptions::RLtoolsPendulum() {
   o.activation = nn::Activation::kRelu;
   o.initial_std = 2.0;
   o.total_timesteps = 307'200;  // 75 updates
+  return o;
+}
+
+PPOOptions PPOOptions::GymnaxMinAtar() {
+  PPOOptions o;
+  o.num_envs = 8;                    // blines: 64 (see ppo.h)
+  o.num_steps = 128;                 // num_steps
+  o.num_minibatches = 8;             // n_minibatch
+  o.update_epochs = 4;               // epoch_ppo
+  o.optimizer.learning_rate = 5e-4;  // lr_begin = lr_end
+  o.anneal_lr = false;
+  o.gamma = 0.999;      // gamma
+  o.gae_lambda = 0.95;  // gae_lambda
+  o.clip_coef = 0.2;    // clip_eps
+  o.clip_vloss = true;
+  o.vf_coef = 0.5;        // critic_coeff
+  o.ent_coef = 0.01;      // entropy_coeff
+  o.max_grad_norm = 0.5;  // max_grad_norm
+  o.norm_adv = true;
+  o.network = PpoNetwork::kMinAtarConv;  // the MinAtar paper's torso, not blines' MLP
+  o.actor_hidden = {128};
+  o.critic_hidden = {128};
+  o.activation = nn::Activation::kRelu;  // the MinAtar DQN's ReLU after the conv and the FC
+  o.total_timesteps = 10'000'000;        // num_train_steps
   return o;
 }
 

@@ -4,9 +4,11 @@
 // (Mnemo-π plugs in through PolicyAnchor, policy_anchor.h).
 //
 // Networks: a separate actor (the policy's Mlp: the Gaussian mean, or the logits) and critic V_φ
-// (an Mlp with one linear output), orthogonal init with CleanRL's gains (√2 hidden, 0.01 actor
-// output, 1.0 critic output, biases 0), drawn critic first, then actor (CleanRL's Agent.__init__
-// order); the Gaussian's state-independent log-std ℓ starts at log(initial_std).
+// (an Mlp with one linear output), each an MLP on the observation or, with network =
+// kMinAtarConv, each with its own copy of the MinAtar torso's conv input stage (PpoNetwork),
+// orthogonal init with CleanRL's gains (√2 hidden, 0.01 actor output, 1.0 critic output, biases 0),
+// drawn critic first, then actor (CleanRL's Agent.__init__ order); the Gaussian's state-independent
+// log-std ℓ starts at log(initial_std).
 //
 // One Update on a full rollout buffer of T × N steps (batch TN, minibatch M = TN /
 // num_minibatches):
@@ -61,6 +63,22 @@
 
 namespace mnemo::agents {
 
+// The torso of the actor and of the critic (each network has its own).
+enum class PpoNetwork {
+  kMlp,  // the hidden layers straight on the flat observation
+  // MinAtar (Young & Tian 2019; shared/specs/minatar.md §8.1): the observation read as a 10×10×C
+  // grid in envs/minatar's (row, col, channel) order (docs/minatar.md), one 3×3 conv with 16
+  // filters, stride 1, no padding → 16×8×8 = 1024 features → the activation → the hidden layers
+  // (the paper: {128}). C = obs_dim / 100; an obs_dim that is not a multiple of 100 is refused.
+  kMinAtarConv,
+};
+std::string_view PpoNetworkName(PpoNetwork n);  // "mlp", "minatar_conv"
+// Inverse; InvalidArgument("<field>: unknown network, expected mlp or minatar_conv (got <name>)").
+PpoNetwork ParsePpoNetwork(std::string_view name, std::string_view field);
+// The MinAtar torso's conv on a 10×10×(obs_dim/100) grid; InvalidArgument naming `field` and
+// obs_dim unless obs_dim is a positive multiple of 100.
+nn::Conv2dShape MinAtarConvShape(int obs_dim, std::string_view field);
+
 struct PPOOptions {
   // Rollout shape (read by the loop and by the buffer's size checks): CleanRL continuous 1 × 2048.
   int num_envs = 1;
@@ -79,7 +97,8 @@ struct PPOOptions {
   bool anneal_lr = true;            // read by the caller (see the top)
   std::optional<double> target_kl;  // > 0 when set; none in CleanRL
   bool norm_adv = true;             // per-minibatch advantage normalisation
-  // Networks: CleanRL 64-64 tanh for both, separate.
+  // Networks: CleanRL 64-64 tanh for both, separate, MLP torso.
+  PpoNetwork network = PpoNetwork::kMlp;
   std::vector<int> actor_hidden = {64, 64};
   std::vector<int> critic_hidden = {64, 64};
   nn::Activation activation = nn::Activation::kTanh;
@@ -112,6 +131,15 @@ struct PPOOptions {
   // error at a truncation, this bootstraps it (gae.h); RLtools has separate actor and critic
   // Adams, which computes the same numbers without a global clip; init is orthogonal here.
   static PPOOptions RLtoolsPendulum();
+  // gymnax-blines' MinAtar PPO (RobertTLange/gymnax-blines@3f029d6 agents/*-MinAtar/ppo.yaml;
+  // shared/specs/minatar.md §8.3): 128-step rollouts, 8 minibatches, 4 epochs, clip 0.2, λ 0.95,
+  // γ 0.999, lr 5e-4, c_ent 0.01, c_v 0.5, grad clip 0.5, 10M steps. Deviations: the MinAtar
+  // paper's conv torso (kMinAtarConv, hidden {128}, ReLU) instead of blines' 2×256 MLP; 8 envs,
+  // not 64 (one core: the same 8-minibatch split of a 1024-step batch gives an update every 1,024
+  // steps instead of 8,192, so a short run gets 8× more updates; minibatch 128); the learning
+  // rate is constant without blines' 5% warm-up (no warm-up schedule here); value clipping and
+  // Adam ε 1e-5 are CleanRL's (the spec does not record blines' value-loss form).
+  static PPOOptions GymnaxMinAtar();
 
   int batch_size() const { return num_envs * num_steps; }                // TN
   int minibatch_size() const { return batch_size() / num_minibatches; }  // M

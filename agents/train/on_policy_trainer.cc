@@ -38,6 +38,11 @@ constexpr const char* kTimingFile = "timing.csv";
 constexpr double kNormEpsilon = 1e-8;  // gymnasium's NormalizeObservation / NormalizeReward
 
 constexpr std::uint64_t kResetStreamBase = 100;  // copy i's reset stream: StreamSeed(seed, 100 + i)
+// An episode's reset seed from its copy's stream: the high 32 bits of one draw, because some
+// tasks take only 32-bit seeds (MinAtar's numpy RandomState: [0, 2^32 − 1]).
+std::uint64_t NextEpisodeSeed(Rng& rng) {
+  return rng.Next() >> 32;
+}
 
 bool Finite(double x) {
   return std::isfinite(x);
@@ -360,7 +365,7 @@ TrainSummary RunOnPolicyTraining(const TrainConfig& config, const TrainRunOption
                         ToYaml(config, YamlSections::kActive, run.run_info));
     Eigen::MatrixXd raw(num_envs, obs_dim);
     for (int i = 0; i < num_envs; ++i) {
-      copies[i].episode_seed = reset_rng[i].Next();
+      copies[i].episode_seed = NextEpisodeSeed(reset_rng[i]);
       raw.row(i) = vec.env(i).Reset(copies[i].episode_seed).transpose();
     }
     if (norm.obs) obs_rms.UpdateBatch(raw);
@@ -502,7 +507,7 @@ TrainSummary RunOnPolicyTraining(const TrainConfig& config, const TrainRunOption
         s.episode_return = 0.0;
         s.episode_length = 0;
         s.actions.clear();
-        s.episode_seed = reset_rng[i].Next();
+        s.episode_seed = NextEpisodeSeed(reset_rng[i]);
         r.observations.row(i) = vec.env(i).Reset(s.episode_seed).transpose();
       }
       if (norm.obs && !ended.empty()) {

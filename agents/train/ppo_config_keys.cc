@@ -21,9 +21,10 @@ PPOOptions PpoBase(const std::string& name, const std::string& key) {
   if (name == "cleanrl_discrete") return PPOOptions::CleanRLDiscrete();
   if (name == "paper") return PPOOptions::PaperDefaults();
   if (name == "rltools_pendulum") return PPOOptions::RLtoolsPendulum();
+  if (name == "gymnax_minatar") return PPOOptions::GymnaxMinAtar();
   ThrowInvalid(key,
-               "unknown preset, expected cleanrl, cleanrl_discrete, paper or rltools_pendulum "
-               "(got " +
+               "unknown preset, expected cleanrl, cleanrl_discrete, paper, rltools_pendulum or "
+               "gymnax_minatar (got " +
                    name + ")");
 }
 
@@ -52,7 +53,8 @@ PPOOptions PpoBase(const std::string& name, const std::string& key) {
 
 std::vector<ConfigKey> PpoConfigKeys() {
   return {
-      ConfigKey{"ppo.preset", "cleanrl | cleanrl_discrete | paper | rltools_pendulum",
+      ConfigKey{"ppo.preset",
+                "cleanrl | cleanrl_discrete | paper | rltools_pendulum | gymnax_minatar",
                 [](TrainConfig& c, const Node& v, Key k) {
                   const std::string name = V::Scalar(v, k, "a preset name");
                   c.ppo = PpoBase(name, k);
@@ -80,6 +82,13 @@ std::vector<ConfigKey> PpoConfigKeys() {
           [](TrainConfig& c, const Node& v, Key k) { c.ppo.target_kl = V::OptionalNumber(v, k); },
           [](const TrainConfig& c) { return V::FormatOptionalNumber(c.ppo.target_kl); }},
       MNEMO_PPO_BOOL_KEY("ppo.norm_adv", norm_adv),
+      ConfigKey{"ppo.network", "mlp | minatar_conv",
+                [](TrainConfig& c, const Node& v, Key k) {
+                  c.ppo.network = ParsePpoNetwork(V::Scalar(v, k, "a name"), k);
+                },
+                [](const TrainConfig& c) {
+                  return V::FormatString(std::string(PpoNetworkName(c.ppo.network)));
+                }},
       MNEMO_PPO_LIST_KEY("ppo.actor_hidden", actor_hidden),
       MNEMO_PPO_LIST_KEY("ppo.critic_hidden", critic_hidden),
       ConfigKey{"ppo.activation", "relu | tanh | leaky_relu | identity",

@@ -1,8 +1,9 @@
 // The ppo.* keys of the config table (config.h): one key per field of PPOOptions
 // (agents/ppo/ppo.h), spelled as the struct spells them, plus `ppo.preset`, the base the others
 // modify (cleanrl: CleanRLContinuous(), cleanrl_discrete: CleanRLDiscrete(), paper:
-// PaperDefaults(), rltools_pendulum: RLtoolsPendulum()). PPOOptions::total_timesteps has no key:
-// the run's length is train.total_steps, which the on-policy loop copies into it.
+// PaperDefaults(), rltools_pendulum: RLtoolsPendulum(), gymnax_minatar: GymnaxMinAtar()).
+// PPOOptions::total_timesteps has no key: the run's length is train.total_steps, which the
+// on-policy loop copies into it.
 #pragma once
 
 #include <string>

@@ -119,3 +119,219 @@ rltools-pendulum:
     normalize_reward: false
   ppo:
     preset: rltools_pendulum
+
+# MinAtar (envs/minatar/, docs/minatar.md): one entry per game and version, all the same settings.
+# gymnax-blines' MinAtar PPO with the MinAtar paper's conv torso (PPOOptions::GymnaxMinAtar(),
+# shared/specs/minatar.md §8.1 and §8.3). Observation and reward normalisation are off: the
+# observation is a 0/1 grid (and blines normalises neither).
+
+MinAtar/Asterix-v1:
+  provenance: >-
+    gymnax-blines MinAtar PPO (RobertTLange/gymnax-blines@3f029d6 agents/Asterix-MinAtar/ppo.yaml,
+    as summarised in shared/specs/minatar.md §8.3; blines reports PPO 15 at 10M steps): 128-step
+    rollouts, 8 minibatches, 4 epochs, clip 0.2, lambda 0.95, gamma 0.999, lr 5e-4, ent 0.01, vf
+    0.5, grad clip 0.5, 10M steps; minimal action set. Deviations: the MinAtar paper's torso
+    (ppo.network minatar_conv: 3x3 conv, 16 filters, then 128 ReLU units; blines uses a 2x256 MLP),
+    8 envs instead of 64 (one core; minibatch 128, an update every 1,024 steps), constant lr without
+    blines' 5% warm-up, CleanRL's value clipping and Adam eps 1e-5; this port keeps MinAtar's sticky
+    actions (p 0.1) and has no 1000-step episode cap, which gymnax does not. Evaluation every
+    102,400 steps, 10 episodes.
+  ppo:
+    preset: gymnax_minatar
+  train:
+    total_steps: 10000000
+    eval_every: 102400
+    eval_episodes: 10
+    checkpoint_every: 1024000
+    normalize_observation: false
+    normalize_reward: false
+
+MinAtar/Asterix-v0:
+  provenance: >-
+    gymnax-blines MinAtar PPO (RobertTLange/gymnax-blines@3f029d6 agents/Asterix-MinAtar/ppo.yaml,
+    as summarised in shared/specs/minatar.md §8.3; blines reports PPO 15 at 10M steps): 128-step
+    rollouts, 8 minibatches, 4 epochs, clip 0.2, lambda 0.95, gamma 0.999, lr 5e-4, ent 0.01, vf
+    0.5, grad clip 0.5, 10M steps; full 6-action set (blines uses the minimal set: -v1 is the
+    comparable id). Deviations: the MinAtar paper's torso (ppo.network minatar_conv: 3x3 conv, 16
+    filters, then 128 ReLU units; blines uses a 2x256 MLP), 8 envs instead of 64 (one core;
+    minibatch 128, an update every 1,024 steps), constant lr without blines' 5% warm-up, CleanRL's
+    value clipping and Adam eps 1e-5; this port keeps MinAtar's sticky actions (p 0.1) and has no
+    1000-step episode cap, which gymnax does not. Evaluation every 102,400 steps, 10 episodes.
+  ppo:
+    preset: gymnax_minatar
+  train:
+    total_steps: 10000000
+    eval_every: 102400
+    eval_episodes: 10
+    checkpoint_every: 1024000
+    normalize_observation: false
+    normalize_reward: false
+
+MinAtar/Breakout-v1:
+  provenance: >-
+    gymnax-blines MinAtar PPO (RobertTLange/gymnax-blines@3f029d6 agents/Breakout-MinAtar/ppo.yaml,
+    as summarised in shared/specs/minatar.md §8.3; blines reports PPO 28 at 10M steps): 128-step
+    rollouts, 8 minibatches, 4 epochs, clip 0.2, lambda 0.95, gamma 0.999, lr 5e-4, ent 0.01, vf
+    0.5, grad clip 0.5, 10M steps; minimal action set. Deviations: the MinAtar paper's torso
+    (ppo.network minatar_conv: 3x3 conv, 16 filters, then 128 ReLU units; blines uses a 2x256 MLP),
+    8 envs instead of 64 (one core; minibatch 128, an update every 1,024 steps), constant lr without
+    blines' 5% warm-up, CleanRL's value clipping and Adam eps 1e-5; this port keeps MinAtar's sticky
+    actions (p 0.1) and has no 1000-step episode cap, which gymnax does not. Evaluation every
+    102,400 steps, 10 episodes.
+  ppo:
+    preset: gymnax_minatar
+  train:
+    total_steps: 10000000
+    eval_every: 102400
+    eval_episodes: 10
+    checkpoint_every: 1024000
+    normalize_observation: false
+    normalize_reward: false
+
+MinAtar/Breakout-v0:
+  provenance: >-
+    gymnax-blines MinAtar PPO (RobertTLange/gymnax-blines@3f029d6 agents/Breakout-MinAtar/ppo.yaml,
+    as summarised in shared/specs/minatar.md §8.3; blines reports PPO 28 at 10M steps): 128-step
+    rollouts, 8 minibatches, 4 epochs, clip 0.2, lambda 0.95, gamma 0.999, lr 5e-4, ent 0.01, vf
+    0.5, grad clip 0.5, 10M steps; full 6-action set (blines uses the minimal set: -v1 is the
+    comparable id). Deviations: the MinAtar paper's torso (ppo.network minatar_conv: 3x3 conv, 16
+    filters, then 128 ReLU units; blines uses a 2x256 MLP), 8 envs instead of 64 (one core;
+    minibatch 128, an update every 1,024 steps), constant lr without blines' 5% warm-up, CleanRL's
+    value clipping and Adam eps 1e-5; this port keeps MinAtar's sticky actions (p 0.1) and has no
+    1000-step episode cap, which gymnax does not. Evaluation every 102,400 steps, 10 episodes.
+  ppo:
+    preset: gymnax_minatar
+  train:
+    total_steps: 10000000
+    eval_every: 102400
+    eval_episodes: 10
+    checkpoint_every: 1024000
+    normalize_observation: false
+    normalize_reward: false
+
+MinAtar/Freeway-v1:
+  provenance: >-
+    gymnax-blines MinAtar PPO (RobertTLange/gymnax-blines@3f029d6 agents/Freeway-MinAtar/ppo.yaml,
+    as summarised in shared/specs/minatar.md §8.3; blines reports PPO 58 at 10M steps): 128-step
+    rollouts, 8 minibatches, 4 epochs, clip 0.2, lambda 0.95, gamma 0.999, lr 5e-4, ent 0.01, vf
+    0.5, grad clip 0.5, 10M steps; minimal action set. Deviations: the MinAtar paper's torso
+    (ppo.network minatar_conv: 3x3 conv, 16 filters, then 128 ReLU units; blines uses a 2x256 MLP),
+    8 envs instead of 64 (one core; minibatch 128, an update every 1,024 steps), constant lr without
+    blines' 5% warm-up, CleanRL's value clipping and Adam eps 1e-5; this port keeps MinAtar's sticky
+    actions (p 0.1) and has no 1000-step episode cap, which gymnax does not. Evaluation every
+    102,400 steps, 10 episodes.
+  ppo:
+    preset: gymnax_minatar
+  train:
+    total_steps: 10000000
+    eval_every: 102400
+    eval_episodes: 10
+    checkpoint_every: 1024000
+    normalize_observation: false
+    normalize_reward: false
+
+MinAtar/Freeway-v0:
+  provenance: >-
+    gymnax-blines MinAtar PPO (RobertTLange/gymnax-blines@3f029d6 agents/Freeway-MinAtar/ppo.yaml,
+    as summarised in shared/specs/minatar.md §8.3; blines reports PPO 58 at 10M steps): 128-step
+    rollouts, 8 minibatches, 4 epochs, clip 0.2, lambda 0.95, gamma 0.999, lr 5e-4, ent 0.01, vf
+    0.5, grad clip 0.5, 10M steps; full 6-action set (blines uses the minimal set: -v1 is the
+    comparable id). Deviations: the MinAtar paper's torso (ppo.network minatar_conv: 3x3 conv, 16
+    filters, then 128 ReLU units; blines uses a 2x256 MLP), 8 envs instead of 64 (one core;
+    minibatch 128, an update every 1,024 steps), constant lr without blines' 5% warm-up, CleanRL's
+    value clipping and Adam eps 1e-5; this port keeps MinAtar's sticky actions (p 0.1) and has no
+    1000-step episode cap, which gymnax does not. Evaluation every 102,400 steps, 10 episodes.
+  ppo:
+    preset: gymnax_minatar
+  train:
+    total_steps: 10000000
+    eval_every: 102400
+    eval_episodes: 10
+    checkpoint_every: 1024000
+    normalize_observation: false
+    normalize_reward: false
+
+MinAtar/Seaquest-v1:
+  provenance: >-
+    gymnax-blines MinAtar PPO (RobertTLange/gymnax-blines@3f029d6 agents/Seaquest-MinAtar/ppo.yaml,
+    as summarised in shared/specs/minatar.md §8.3; blines reports no Seaquest agent): 128-step
+    rollouts, 8 minibatches, 4 epochs, clip 0.2, lambda 0.95, gamma 0.999, lr 5e-4, ent 0.01, vf
+    0.5, grad clip 0.5, 10M steps; minimal action set. Deviations: the MinAtar paper's torso
+    (ppo.network minatar_conv: 3x3 conv, 16 filters, then 128 ReLU units; blines uses a 2x256 MLP),
+    8 envs instead of 64 (one core; minibatch 128, an update every 1,024 steps), constant lr without
+    blines' 5% warm-up, CleanRL's value clipping and Adam eps 1e-5; this port keeps MinAtar's sticky
+    actions (p 0.1) and has no 1000-step episode cap, which gymnax does not. Evaluation every
+    102,400 steps, 10 episodes.
+  ppo:
+    preset: gymnax_minatar
+  train:
+    total_steps: 10000000
+    eval_every: 102400
+    eval_episodes: 10
+    checkpoint_every: 1024000
+    normalize_observation: false
+    normalize_reward: false
+
+MinAtar/Seaquest-v0:
+  provenance: >-
+    gymnax-blines MinAtar PPO (RobertTLange/gymnax-blines@3f029d6 agents/Seaquest-MinAtar/ppo.yaml,
+    as summarised in shared/specs/minatar.md §8.3; blines reports no Seaquest agent): 128-step
+    rollouts, 8 minibatches, 4 epochs, clip 0.2, lambda 0.95, gamma 0.999, lr 5e-4, ent 0.01, vf
+    0.5, grad clip 0.5, 10M steps; full 6-action set (blines uses the minimal set: -v1 is the
+    comparable id). Deviations: the MinAtar paper's torso (ppo.network minatar_conv: 3x3 conv, 16
+    filters, then 128 ReLU units; blines uses a 2x256 MLP), 8 envs instead of 64 (one core;
+    minibatch 128, an update every 1,024 steps), constant lr without blines' 5% warm-up, CleanRL's
+    value clipping and Adam eps 1e-5; this port keeps MinAtar's sticky actions (p 0.1) and has no
+    1000-step episode cap, which gymnax does not. Evaluation every 102,400 steps, 10 episodes.
+  ppo:
+    preset: gymnax_minatar
+  train:
+    total_steps: 10000000
+    eval_every: 102400
+    eval_episodes: 10
+    checkpoint_every: 1024000
+    normalize_observation: false
+    normalize_reward: false
+
+MinAtar/SpaceInvaders-v1:
+  provenance: >-
+    gymnax-blines MinAtar PPO (RobertTLange/gymnax-blines@3f029d6
+    agents/SpaceInvaders-MinAtar/ppo.yaml, as summarised in shared/specs/minatar.md §8.3; blines
+    reports PPO 131 at 10M steps): 128-step rollouts, 8 minibatches, 4 epochs, clip 0.2, lambda
+    0.95, gamma 0.999, lr 5e-4, ent 0.01, vf 0.5, grad clip 0.5, 10M steps; minimal action set.
+    Deviations: the MinAtar paper's torso (ppo.network minatar_conv: 3x3 conv, 16 filters, then 128
+    ReLU units; blines uses a 2x256 MLP), 8 envs instead of 64 (one core; minibatch 128, an update
+    every 1,024 steps), constant lr without blines' 5% warm-up, CleanRL's value clipping and Adam
+    eps 1e-5; this port keeps MinAtar's sticky actions (p 0.1) and has no 1000-step episode cap,
+    which gymnax does not. Evaluation every 102,400 steps, 10 episodes.
+  ppo:
+    preset: gymnax_minatar
+  train:
+    total_steps: 10000000
+    eval_every: 102400
+    eval_episodes: 10
+    checkpoint_every: 1024000
+    normalize_observation: false
+    normalize_reward: false
+
+MinAtar/SpaceInvaders-v0:
+  provenance: >-
+    gymnax-blines MinAtar PPO (RobertTLange/gymnax-blines@3f029d6
+    agents/SpaceInvaders-MinAtar/ppo.yaml, as summarised in shared/specs/minatar.md §8.3; blines
+    reports PPO 131 at 10M steps): 128-step rollouts, 8 minibatches, 4 epochs, clip 0.2, lambda
+    0.95, gamma 0.999, lr 5e-4, ent 0.01, vf 0.5, grad clip 0.5, 10M steps; full 6-action set
+    (blines uses the minimal set: -v1 is the comparable id). Deviations: the MinAtar paper's torso
+    (ppo.network minatar_conv: 3x3 conv, 16 filters, then 128 ReLU units; blines uses a 2x256 MLP),
+    8 envs instead of 64 (one core; minibatch 128, an update every 1,024 steps), constant lr without
+    blines' 5% warm-up, CleanRL's value clipping and Adam eps 1e-5; this port keeps MinAtar's sticky
+    actions (p 0.1) and has no 1000-step episode cap, which gymnax does not. Evaluation every
+    102,400 steps, 10 episodes.
+  ppo:
+    preset: gymnax_minatar
+  train:
+    total_steps: 10000000
+    eval_every: 102400
+    eval_episodes: 10
+    checkpoint_every: 1024000
+    normalize_observation: false
+    normalize_reward: false
