@@ -270,7 +270,30 @@ void MnemoPi::PrepareRollout(PPO& ppo, const RolloutBuffer& buffer, std::int64_t
     ThrowInvalid("mnemo_pi.buffer",
                  fmt::format("has obs_dim {} and action rows {}, expected {} and {}",
                              buffer.obs_dim(), buffer.action_dim(), obs_dim_, ppo.action_rows()));
-  const Index tn = buffer.size();
+  const nn::ConstMatrixMap out = ppo.actor().Forward(buffer.obs());
+  PrepareRollout(buffer.obs(), buffer.actions(), buffer.log_probs(), out, ppo.log_std(), iteration);
+}
+
+void MnemoPi::PrepareRollout(const Eigen::Ref<const Eigen::MatrixXf>& states,
+                             const Eigen::Ref<const Eigen::MatrixXf>& actions,
+                             const Eigen::Ref<const Eigen::MatrixXf>& log_probs,
+                             const Eigen::Ref<const Eigen::MatrixXf>& distribution,
+                             const Eigen::Ref<const Eigen::VectorXf>& log_std,
+                             std::int64_t iteration) {
+  if (iteration < 1)
+    ThrowInvalid("mnemo_pi.iteration", fmt::format("must be >= 1 (got {})", iteration));
+  const Index tn = states.cols();
+  const bool gaussian_kind = kind_ == PolicyKind::kDiagGaussian;
+  if (states.rows() != obs_dim_ || tn < 1 || actions.cols() != tn ||
+      actions.rows() != (gaussian_kind ? action_dim_ : 1) || log_probs.rows() != 1 ||
+      log_probs.cols() != tn || distribution.rows() != action_dim_ || distribution.cols() != tn ||
+      log_std.size() != (gaussian_kind ? action_dim_ : 0))
+    ThrowInvalid("mnemo_pi.rollout",
+                 fmt::format("states {}x{}, actions {}x{}, log_probs {}x{}, distribution {}x{}, "
+                             "log_std {}: expected obs_dim {}, action_dim {}, one column per step",
+                             states.rows(), states.cols(), actions.rows(), actions.cols(),
+                             log_probs.rows(), log_probs.cols(), distribution.rows(),
+                             distribution.cols(), log_std.size(), obs_dim_, action_dim_));
   iteration_ = iteration;
   prepared_cols_ = tn;
   active_ = false;
@@ -278,15 +301,15 @@ void MnemoPi::PrepareRollout(PPO& ppo, const RolloutBuffer& buffer, std::int64_t
   stats_.iteration = iteration;
 
   // 1. π_θold at every rollout state.
-  states_ = buffer.obs();
-  const nn::ConstMatrixMap out = ppo.actor().Forward(buffer.obs());
+  states_ = states;
+  const auto& out = distribution;
   double entropy = 0.0;
   if (kind_ == PolicyKind::kDiagGaussian) {
     old_mean_ = out;
-    const Eigen::VectorXf sigma = ppo.log_std().array().exp();
+    const Eigen::VectorXf sigma = log_std.array().exp();
     old_std_.resize(action_dim_, tn);
     old_std_.colwise() = sigma;
-    for (Index k = 0; k < action_dim_; ++k) entropy += 0.5 + kHalfLog2Pi + ppo.log_std()(k);
+    for (Index k = 0; k < action_dim_; ++k) entropy += 0.5 + kHalfLog2Pi + log_std(k);
   } else {
     old_log_softmax_.resize(action_dim_, tn);
     CategoricalLogSoftmax(out, old_log_softmax_);
@@ -310,17 +333,16 @@ void MnemoPi::PrepareRollout(PPO& ppo, const RolloutBuffer& buffer, std::int64_t
   // 2. The coupling (line 13).
   const bool on_period = iteration % options_.period == 0;
   const bool memory_off = UsesAlignment(options_.form) && std::isinf(options_.alignment.rho);
-  if (on_period && !memory_.empty() && !memory_off) PrepareAnchors(buffer);
+  if (on_period && !memory_.empty() && !memory_off) PrepareAnchors(actions, log_probs);
 }
 
-void MnemoPi::PrepareAnchors(const RolloutBuffer& buffer) {
+void MnemoPi::PrepareAnchors(const Eigen::Ref<const Eigen::MatrixXf>& acts,
+                             const Eigen::Ref<const Eigen::MatrixXf>& old_logp) {
   const Index tn = prepared_cols_;
   const bool gaussian = kind_ == PolicyKind::kDiagGaussian;
   batched::RetrieveHistoryBatch(memory_, states_, options_.retrieval, options_.history,
                                 retrieval_ws_, history_);
   if (history_.empty) return;
-  const auto& acts = buffer.actions();
-  const auto& old_logp = buffer.log_probs();
   anchor_logp_.resize(1, tn);
   std::int64_t failures = 0;
 

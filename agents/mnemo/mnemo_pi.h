@@ -151,6 +151,17 @@ class MnemoPi final : public PolicyAnchor {
   // prepares what Apply needs per rollout column. `iteration` is 1-based (InvalidArgument
   // "mnemo_pi.iteration" otherwise; "mnemo_pi.buffer" / "mnemo_pi.ppo" on a shape mismatch).
   void PrepareRollout(PPO& ppo, const RolloutBuffer& buffer, std::int64_t iteration);
+  // The same for any actor of this policy kind (MAPPO's shared actor, agents/mappo/mappo.h):
+  // the TN rollout columns' states (obs_dim × TN), actions (action rows × TN), rollout
+  // log π_θold(a|s) (1 × TN), the actor's distribution parameters at those states with θ = θ_old
+  // (the Gaussian mean, act × TN, or the logits, n × TN) and the Gaussian's log-std (act; empty
+  // for categorical). PrepareRollout(ppo, buffer, k) is this with ppo.actor()'s forward pass.
+  void PrepareRollout(const Eigen::Ref<const Eigen::MatrixXf>& states,
+                      const Eigen::Ref<const Eigen::MatrixXf>& actions,
+                      const Eigen::Ref<const Eigen::MatrixXf>& log_probs,
+                      const Eigen::Ref<const Eigen::MatrixXf>& distribution,
+                      const Eigen::Ref<const Eigen::VectorXf>& log_std,
+                      std::int64_t iteration);
   // The seam (policy_anchor.h). Reads in.indices into the prepared columns; a column outside the
   // prepared rollout is InvalidArgument "mnemo_pi.indices". Does nothing when inactive.
   void Apply(const PolicyAnchorInput& in, PolicyAnchorOutput& out) override;
@@ -176,7 +187,8 @@ class MnemoPi final : public PolicyAnchor {
   void Load(std::istream& in);
 
  private:
-  void PrepareAnchors(const RolloutBuffer& buffer);
+  void PrepareAnchors(const Eigen::Ref<const Eigen::MatrixXf>& acts,
+                      const Eigen::Ref<const Eigen::MatrixXf>& old_logp);
   void StoreColumns();
 
   PolicyKind kind_;

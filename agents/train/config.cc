@@ -6,9 +6,11 @@
 
 #include "agents/nn/layers.h"
 #include "agents/train/config_values.h"
+#include "agents/train/mappo_config_keys.h"
 #include "agents/train/mnemo_pi_config_keys.h"
 #include "agents/train/ppo_config_keys.h"
 #include "core/errors.h"
+#include "envs/mpe/multi_agent_registry.h"
 #include "envs/registry.h"
 
 namespace mnemo::agents {
@@ -19,8 +21,8 @@ using Node = YAML::Node;
 using Key = const std::string&;
 
 // The base keys: applied before every other key of their section (config.h, precedence 1).
-constexpr const char* kBaseKeys[] = {"td3.preset", "ddpg.preset", "mnemo.preset", "ppo.preset",
-                                     "mnemo_pi.preset"};
+constexpr const char* kBaseKeys[] = {"td3.preset", "ddpg.preset",     "mnemo.preset",
+                                     "ppo.preset", "mnemo_pi.preset", "mappo.preset"};
 bool IsBaseKey(const std::string& key) {
   for (const char* base : kBaseKeys)
     if (key == base) return true;
@@ -31,11 +33,13 @@ bool IsBaseKey(const std::string& key) {
 std::vector<std::string> InactiveSections(Algo algo) {
   switch (algo) {
     case Algo::kTd3:
-      return {"ddpg", "ppo", "mnemo_pi"};
+      return {"ddpg", "ppo", "mnemo_pi", "mappo"};
     case Algo::kDdpg:
-      return {"td3", "ppo", "mnemo_pi"};
+      return {"td3", "ppo", "mnemo_pi", "mappo"};
     case Algo::kPpo:
-      return {"td3", "ddpg", "mnemo"};
+      return {"td3", "ddpg", "mnemo", "mappo"};
+    case Algo::kMappo:
+      return {"td3", "ddpg", "mnemo", "ppo"};
   }
   return {};
 }
@@ -115,7 +119,7 @@ std::string FormatAutoBool(const std::optional<bool>& b) {
 std::vector<ConfigKey> BuildKeyTable() {
   std::vector<ConfigKey> keys = {
       // ---- the run and the loop
-      ConfigKey{"train.algo", "td3 | ddpg | ppo",
+      ConfigKey{"train.algo", "td3 | ddpg | ppo | mappo",
                 [](TrainConfig& c, const Node& v, Key k) {
                   c.algo = ParseAlgo(V::Scalar(v, k, "an algorithm name"), k);
                 },
@@ -182,6 +186,7 @@ std::vector<ConfigKey> BuildKeyTable() {
   };
   for (ConfigKey& k : MnemoConfigKeys()) keys.push_back(std::move(k));
   for (ConfigKey& k : PpoConfigKeys()) keys.push_back(std::move(k));
+  for (ConfigKey& k : MappoConfigKeys()) keys.push_back(std::move(k));
   for (ConfigKey& k : MnemoPiConfigKeys()) keys.push_back(std::move(k));
   return keys;
 }
@@ -241,7 +246,7 @@ std::string Suggestion(const std::string& key) {
   }
   const std::vector<std::string> closest = ClosestNames(key, KeyNames(), 1);
   if (!closest.empty()) return "; did you mean " + closest[0] + "?";
-  return "; the sections are train, td3, ddpg, mnemo, ppo and mnemo_pi";
+  return "; the sections are train, td3, ddpg, mnemo, ppo, mappo and mnemo_pi";
 }
 
 [[noreturn]] void ThrowAt(const std::string& origin, const std::string& message) {
@@ -309,8 +314,47 @@ void RequireAtLeast(std::int64_t value, std::int64_t lo, const std::string& key)
     ThrowInvalid(key, "must be >= " + std::to_string(lo) + " (got " + std::to_string(value) + ")");
 }
 
+// MAPPO's task: a multi-agent id whose agents share one observation and one Discrete action space
+// (one shared actor), and a batch the mini-batches divide.
+void ValidateMultiAgentEnv(const TrainConfig& c) {
+  const std::vector<std::string> ids = envs::MultiAgentIds();
+  if (!envs::IsMultiAgentId(c.env_id)) {
+    std::string list;
+    for (const std::string& id : ids) list += (list.empty() ? "" : ", ") + id;
+    ThrowInvalid("train.env_id", "mappo trains the multi-agent tasks (" + list +
+                                     "); not a multi-agent task (got " + c.env_id + ")");
+  }
+  const std::unique_ptr<envs::MultiAgentEnv> env = envs::MakeMultiAgent(c.env_id);
+  for (int i = 0; i < env->num_agents(); ++i) {
+    if (!env->action_space(i).is_discrete())
+      ThrowInvalid("train.env_id", "mappo needs Discrete actions; agent " + std::to_string(i) +
+                                       " of " + c.env_id + " has " +
+                                       env->action_space(i).ToString() + " (got " + c.env_id + ")");
+    if (env->observation_space(i).dim() != env->observation_space(0).dim() ||
+        env->action_space(i).n() != env->action_space(0).n())
+      ThrowInvalid("train.env_id",
+                   "mappo's shared actor needs every agent to have the same "
+                   "observation and action spaces (got " +
+                       c.env_id + ")");
+  }
+  const std::int64_t batch = c.mappo.batch_size(env->num_agents());
+  if (batch % c.mappo.num_mini_batch != 0)
+    ThrowInvalid(
+        "mappo.num_mini_batch",
+        "must divide episode_length × n_rollout_threads × agents = " + std::to_string(batch) +
+            " (got " + std::to_string(c.mappo.num_mini_batch) + ")");
+}
+
 void ValidateEnv(const TrainConfig& c) {
   if (c.env_id.empty()) ThrowInvalid("train.env_id", "required (mnemo train --env ID)");
+  if (c.algo == Algo::kMappo) {
+    ValidateMultiAgentEnv(c);
+    return;
+  }
+  if (envs::IsMultiAgentId(c.env_id))
+    ThrowInvalid("train.env_id", c.env_id + " is a multi-agent task: train it with --algo mappo (" +
+                                     std::string(ToString(c.algo)) +
+                                     " trains single-agent tasks; got " + c.env_id + ")");
   std::vector<std::string> ids;
   for (const envs::EnvSpec& spec : envs::RegisteredEnvs()) ids.push_back(spec.id);
   if (std::find(ids.begin(), ids.end(), c.env_id) == ids.end()) {
@@ -360,13 +404,22 @@ void ValidateFields(const TrainConfig& c) {
   c.mnemo.Validate("mnemo");
   c.ppo.Validate("ppo");
   c.mnemo_pi.Validate("mnemo_pi");
+  c.mappo.Validate("mappo");
   RequireAtLeast(c.num_threads, 1, "train.num_threads");
   if (!(c.clip_observation > 0.0))
     ThrowInvalid("train.clip_observation",
                  "must be > 0 (got " + V::FormatNumber(c.clip_observation) + ")");
   if (!(c.clip_reward > 0.0))
     ThrowInvalid("train.clip_reward", "must be > 0 (got " + V::FormatNumber(c.clip_reward) + ")");
-  if (c.algo == Algo::kPpo) {
+  if (c.algo == Algo::kMappo) {
+    const std::int64_t iteration = std::int64_t{c.mappo.episode_length} * c.mappo.n_rollout_threads;
+    if (c.total_steps < iteration)
+      ThrowInvalid("train.total_steps",
+                   "must be at least one MAPPO iteration, mappo.episode_length × "
+                   "mappo.n_rollout_threads = " +
+                       std::to_string(iteration) + " env steps (got " +
+                       std::to_string(c.total_steps) + ")");
+  } else if (c.algo == Algo::kPpo) {
     if (c.total_steps < c.ppo.batch_size())
       ThrowInvalid("train.total_steps",
                    "must be at least one PPO iteration, ppo.num_envs × ppo.num_steps = " +
@@ -417,6 +470,8 @@ const char* ToString(Algo algo) {
       return "td3";
     case Algo::kPpo:
       return "ppo";
+    case Algo::kMappo:
+      return "mappo";
   }
   return "td3";
 }
@@ -431,8 +486,9 @@ Algo ParseAlgo(std::string_view name, std::string_view field) {
   if (name == "td3") return Algo::kTd3;
   if (name == "ddpg") return Algo::kDdpg;
   if (name == "ppo") return Algo::kPpo;
-  ThrowInvalid(field,
-               "unknown algorithm, expected td3, ddpg or ppo (got " + std::string(name) + ")");
+  if (name == "mappo") return Algo::kMappo;
+  ThrowInvalid(
+      field, "unknown algorithm, expected td3, ddpg, ppo or mappo (got " + std::string(name) + ")");
 }
 
 // ---- The key table -----------------------------------------------------------------------------
@@ -551,8 +607,11 @@ std::string ToYaml(const TrainConfig& config,
   const std::vector<std::string> inactive = InactiveSections(config.algo);
   std::vector<std::string> open;  // the map headers written so far, outermost first
   for (const ConfigKey& key : ConfigKeys()) {
-    if (sections == YamlSections::kActive && (Contains(inactive, SectionOf(key.name)) ||
-                                              (!config.on_policy() && IsOnPolicyLoopKey(key.name))))
+    if (sections == YamlSections::kActive &&
+        (Contains(inactive, SectionOf(key.name)) ||
+         (!config.on_policy() && IsOnPolicyLoopKey(key.name)) ||
+         (config.algo == Algo::kMappo && IsOnPolicyLoopKey(key.name) &&
+          key.name != "train.num_threads")))  // MAPPO normalises nothing but value targets
       continue;
     std::vector<std::string> parts;
     for (std::size_t start = 0;;) {

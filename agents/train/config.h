@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "agents/ddpg/ddpg.h"
+#include "agents/mappo/mappo.h"
 #include "agents/mnemo/mnemo_g.h"
 #include "agents/mnemo/mnemo_pi.h"
 #include "agents/ppo/ppo.h"
@@ -43,8 +44,8 @@
 
 namespace mnemo::agents {
 
-enum class Algo { kDdpg, kTd3, kPpo };
-const char* ToString(Algo algo);  // "ddpg", "td3", "ppo"
+enum class Algo { kDdpg, kTd3, kPpo, kMappo };
+const char* ToString(Algo algo);  // "ddpg", "td3", "ppo", "mappo"
 Algo ParseAlgo(std::string_view name, std::string_view field = "train.algo");
 
 struct TrainConfig {
@@ -70,6 +71,10 @@ struct TrainConfig {
   // train.mnemo is set for PPO (agents/train/mnemo_pi_config_keys.h).
   std::string mnemo_pi_preset = "default";
   MnemoPiOptions mnemo_pi = MnemoPiOptions::Default();
+  // mappo.preset (spread) and MAPPO's options (agents/train/mappo_config_keys.h), for the
+  // multi-agent tasks (envs/mpe/multi_agent_registry.h); Mnemo-π with train.mnemo reads mnemo_pi.*.
+  std::string mappo_preset = "spread";
+  MAPPOOptions mappo = MAPPOOptions::Spread();
 
   // The loop. train.eval_every: env steps between deterministic evaluations, >= 0 (0: only at
   // the end). Default 5,000 with 10 episodes: the TD3 paper's protocol (Fujimoto et al. 2018 §6).
@@ -87,7 +92,8 @@ struct TrainConfig {
   bool checkpoint_replay = true;
 
   // The on-policy loop only (PPO; agents/train/on_policy_trainer.h), not written for DDPG/TD3.
-  // train.num_threads, >= 1: the vector env's threads (results identical for any count).
+  // train.num_threads, >= 1: the vector env's threads (results identical for any count; MAPPO's
+  // MultiAgentVectorEnv too).
   int num_threads = 1;
   // train.normalize_observation / train.normalize_reward: unset ("auto") = on for a Box action
   // space, off for a discrete one (CleanRL's ppo_continuous_action.py wraps NormalizeObservation
@@ -105,7 +111,7 @@ struct TrainConfig {
   std::map<std::string, std::string> origins;
 
   std::uint64_t EvalSeed() const { return eval_seed ? *eval_seed : seed + 10'007; }
-  bool on_policy() const { return algo == Algo::kPpo; }
+  bool on_policy() const { return algo == Algo::kPpo || algo == Algo::kMappo; }
   // The options of every section (td3.Validate("td3"), ...), the loop fields, warm-up and batch
   // against the run, and the env: registered (else the closest ids are suggested) and with a Box
   // action space (DDPG and TD3 refuse a discrete one). Errors carry the key's origin.

@@ -152,7 +152,8 @@ std::unique_ptr<OffPolicyAgent> MakeOffPolicyAgent(const TrainConfig& config,
       return std::make_unique<TD3Agent>(obs_dim, action_low, action_high, config.td3, init_rng);
     case Algo::kDdpg:
       return std::make_unique<DDPGAgent>(obs_dim, action_low, action_high, config.ddpg, init_rng);
-    case Algo::kPpo:  // on-policy: agents/train/on_policy_trainer.h
+    case Algo::kPpo:    // on-policy: agents/train/on_policy_trainer.h
+    case Algo::kMappo:  // on-policy, multi-agent: agents/train/mappo_trainer.h
       break;
   }
   MNEMO_CHECK(false) << "unknown Algo " << static_cast<int>(config.algo);

@@ -18,6 +18,7 @@
 #include "agents/buffers/replay_buffer.h"
 #include "agents/mnemo/mnemo_g.h"
 #include "agents/train/checkpoint.h"
+#include "agents/train/mappo_trainer.h"
 #include "agents/train/off_policy_agent.h"
 #include "agents/train/on_policy_trainer.h"
 #include "agents/train/run_files.h"
@@ -257,6 +258,7 @@ void CheckOutputDirectory(const TrainRunOptions& run) {
 
 TrainSummary RunTraining(const TrainConfig& config, const TrainRunOptions& run) {
   if (config.algo == Algo::kPpo) return RunOnPolicyTraining(config, run);
+  if (config.algo == Algo::kMappo) return RunMappoTraining(config, run);
   config.Validate();
   CheckOutputDirectory(run);
   const auto start = std::chrono::steady_clock::now();
@@ -517,6 +519,8 @@ LoadedRunEvaluation EvaluateRun(const fs::path& run_dir,
   config.Validate();
   if (config.algo == Algo::kPpo)
     return EvaluateOnPolicyRun(config, run_dir, episodes, first_seed, checkpoint);
+  if (config.algo == Algo::kMappo)
+    return EvaluateMappoRun(config, run_dir, episodes, first_seed, checkpoint);
 
   LoadedRunEvaluation out;
   CheckpointDirectory::Loaded loaded = CheckpointDirectory(run_dir).ChosenOrLatest(checkpoint);

@@ -146,11 +146,13 @@ int RunTrain(const TrainArgs& a, CLI::App& cmd) {
 void AddTrainCommand(CLI::App& app) {
   auto args = std::make_shared<TrainArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "train", "Train DDPG or TD3, with or without Mnemo-G, on a registered task");
-  cmd->add_option("--algo", args->algo, "ddpg | td3 | ppo (default td3)");
+      "train",
+      "Train DDPG, TD3, PPO or MAPPO, with or without Mnemo (G or pi), on a registered task");
+  cmd->add_option("--algo", args->algo,
+                  "ddpg | td3 | ppo | mappo (default td3; mappo: the multi-agent mpe/ tasks)");
   cmd->add_flag("--mnemo", args->mnemo,
-                "Mnemo-G in the actor update (DDPG/TD3, mnemo.* keys) or Mnemo-pi in the PPO "
-                "update (mnemo_pi.* keys)");
+                "Mnemo-G in the actor update (DDPG/TD3, mnemo.* keys) or Mnemo-pi in the PPO / "
+                "MAPPO update (mnemo_pi.* keys)");
   cmd->add_option("--env", args->env, "task id (mnemo env list)");
   cmd->add_option("--steps", args->steps, "environment steps (train.total_steps)");
   cmd->add_option("--seed", args->seed_text, "run seed (train.seed)");

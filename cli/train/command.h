@@ -1,5 +1,6 @@
 // The `mnemo train` and `mnemo eval` subcommands (agents/train/trainer.h does the work).
-//   mnemo train --algo ddpg|td3 [--mnemo] --env ID [--steps N] [--seed S] [--config FILE.yaml]...
+//   mnemo train --algo ddpg|td3|ppo|mappo [--mnemo] --env ID [--steps N] [--seed S]
+//               [--config FILE.yaml]...
 //               [--set key=value]... [--preset NAME|none] --out DIR [--force] [--quiet]
 //       trains into DIR: config.yaml (the resolved config, version, git revision, machine),
 //       progress.csv, episodes.csv, eval.csv, checkpoints/. The per-task preset of

@@ -149,6 +149,7 @@ const std::map<std::string, std::string>& NonDefaultValues() {
       {"ppo.critic_hidden", "[32]"},
       {"ppo.activation", "relu"},
       {"ppo.mean_head", "tanh"},
+      {"ppo.network", "minatar_conv"},
       {"ppo.initial_std", "0.5"},
       {"ppo.hidden_gain", "1"},
       {"ppo.actor_output_gain", "0.1"},
@@ -187,6 +188,41 @@ const std::map<std::string, std::string>& NonDefaultValues() {
       {"mnemo_pi.sample_fusion.ddof", "1"},
       {"mnemo_pi.sample_fusion.std_floor", "0.001"},
       {"mnemo_pi.fusion_seed", "11"},
+      // mappo.* (agents/train/mappo_config_keys.h)
+      {"mappo.preset", "config_defaults"},
+      {"mappo.recurrent", "true"},
+      {"mappo.n_rollout_threads", "16"},
+      {"mappo.episode_length", "50"},
+      {"mappo.ppo_epoch", "4"},
+      {"mappo.num_mini_batch", "2"},
+      {"mappo.clip_param", "0.1"},
+      {"mappo.entropy_coef", "0.02"},
+      {"mappo.value_loss_coef", "0.5"},
+      {"mappo.max_grad_norm", "5"},
+      {"mappo.gamma", "0.95"},
+      {"mappo.gae_lambda", "0.9"},
+      {"mappo.use_huber_loss", "false"},
+      {"mappo.huber_delta", "2"},
+      {"mappo.use_clipped_value_loss", "false"},
+      {"mappo.use_valuenorm", "false"},
+      {"mappo.value_norm.beta", "0.999"},
+      {"mappo.value_norm.epsilon", "0.0001"},
+      {"mappo.value_norm.var_floor", "0.1"},
+      {"mappo.actor_optimizer.learning_rate", "0.0005"},
+      {"mappo.actor_optimizer.beta1", "0.8"},
+      {"mappo.actor_optimizer.beta2", "0.99"},
+      {"mappo.actor_optimizer.eps", "1e-08"},
+      {"mappo.critic_optimizer.learning_rate", "0.0003"},
+      {"mappo.critic_optimizer.beta1", "0.85"},
+      {"mappo.critic_optimizer.beta2", "0.995"},
+      {"mappo.critic_optimizer.eps", "1e-06"},
+      {"mappo.hidden_size", "32"},
+      {"mappo.layer_n", "2"},
+      {"mappo.activation", "relu"},
+      {"mappo.use_feature_normalization", "false"},
+      {"mappo.actor_output_gain", "0.1"},
+      {"mappo.critic_output_gain", "0.5"},
+      {"mappo.use_centralized_v", "false"},
   };
   return values;
 }
@@ -335,9 +371,10 @@ TEST(TrainConfig, FileErrorsNameFileLineKeyAndValue) {
 
   const fs::path wrong_section = dir.Write("d.yaml", "\ngamma: 0.9\n");
   r.config_files = {wrong_section};
-  EXPECT_EQ(ConfigErrorOf([&] { ResolveTrainConfig(r); }),
-            wrong_section.string() +
-                ":2: gamma: unknown key; did you mean td3.gamma, ddpg.gamma or ppo.gamma?");
+  EXPECT_EQ(
+      ConfigErrorOf([&] { ResolveTrainConfig(r); }),
+      wrong_section.string() +
+          ":2: gamma: unknown key; did you mean td3.gamma, ddpg.gamma, ppo.gamma or mappo.gamma?");
 
   const fs::path syntax = dir.Write("e.yaml", "td3:\n  gamma: [0.9\n");
   r.config_files = {syntax};

@@ -1,0 +1,282 @@
+// MAPPO, the MLP variant (`mappo`), as the authors' code runs it on MPE Spread
+// (marlbenchmark/on-policy @ de66d7a; specs/mpe-mappo.md Part B): PPO with one actor shared by the
+// N agents (parameter sharing, no agent id) on each agent's own observation and one centralised
+// critic on the team's state share_obs = [o_0, …, o_{N−1}] (IPPO: the agent's own observation),
+// value targets normalised by ValueNorm (value_norm.h). The paper (§5, "we directly apply the
+// overall Mnemo framework to MAPPO") adds Mnemo-π through the same PolicyAnchor seam as PPO
+// (agents/ppo/policy_anchor.h); the loop and its files are agents/train/mappo_trainer.h.
+//
+// Rollout buffer (MappoBuffer): T = episode_length steps × E = n_rollout_threads envs × N agents;
+// a step's E·N columns are ordered (env, agent), column e·N + i, so the whole buffer is flat in
+// (time, env, agent) order, index t·E·N + e·N + i: the MLP variant's order (§B7). Slots t = 0 … T
+// of obs, share_obs, values and masks; t = 0 … T − 1 of actions, log-probs and rewards.
+//
+// One Update (MAPPO::Update), per iteration:
+//   returns (§B4), with dn = ValueNorm's de-normalise at its current statistics, V[T] the value of
+//   the last observations, mask[t+1] = 0 where the episode ended on step t:
+//     δ_t = r_t + γ dn(V_{t+1}) mask_{t+1} − dn(V_t),  gae ← δ_t + γ λ mask_{t+1} gae,
+//     ret_t = gae + dn(V_t)                                  (raw reward units; t = T−1 … 0)
+//   advantages (§B6): A = ret − dn(V), standardised over the whole buffer,
+//     A ← (A − mean A)/(std A + 1e-5) (population std)
+//   for epoch = 1 … ppo_epoch: a fresh permutation of the T·E·N rows split into num_mini_batch
+//   mini-batches (§B7, MLP order); per mini-batch (§B8), from ONE forward pass of both networks:
+//     1. actor: ρ = exp(log π_θ(a|o) − ℓ), ℓ = log π_θold(a|o) (or the anchor's, policy_anchor.h);
+//        L_π = −mean min(ρ A, clip(ρ, 1 − ε, 1 + ε) A); minimise L_π − c_ent mean H (+ the
+//        anchor's penalty); clip ‖∇θ‖ to max_grad_norm (torch: × max/(‖g‖ + 1e-6)); Adam step
+//     2. ValueNorm.update(the mini-batch's returns); y = normalise(ret)
+//     3. critic: V_clip = V_old + clip(V − V_old, −ε, ε) (normalised units);
+//        L_V = mean max(h(y − V), h(y − V_clip)), h the Huber loss with δ (h(e) = e²/2 for |e| ≤ δ,
+//        δ(|e| − δ/2) beyond; or e² without use_huber_loss, and h(y − V) alone without the clip);
+//        minimise c_v L_V; clip the critic's ‖∇φ‖ to max_grad_norm; Adam step
+//   So an iteration takes ppo_epoch·num_mini_batch actor steps, as many critic steps and as many
+//   ValueNorm updates (Spread: 10 each, §B12). Gradients at ties of min / max go half to each side
+//   and clip passes its gradient on the closed interval, as torch's autograd.
+//
+// Allocation: the constructor sizes every workspace for the mini-batch and the acting batch E·N
+// and runs both networks once at each; Update, Act and Values do not allocate afterwards (with an
+// anchor that does not allocate). Randomness: only from the Rng the caller passes (one uniform per
+// sampled action; one permutation per epoch, Fisher–Yates with Rng::Below).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <iosfwd>
+#include <span>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "agents/mappo/networks.h"
+#include "agents/mappo/value_norm.h"
+#include "agents/nn/adam.h"
+#include "agents/ppo/policy_anchor.h"
+#include "core/rng.h"
+
+namespace mnemo::agents {
+
+struct MAPPOOptions {
+  // Every default is Spread()'s (B10 of the spec; the config.py default, where the Spread script
+  // overrides it, in brackets).
+  int n_rollout_threads = 128;   // E >= 1 (config 32)
+  int episode_length = 25;       // T >= 1, the rollout length (config 200)
+  int ppo_epoch = 10;            // >= 1 (config 15)
+  int num_mini_batch = 1;        // >= 1, divides T·E·N
+  double clip_param = 0.2;       // ε > 0: the policy's and the value's clip
+  double entropy_coef = 0.01;    // c_ent >= 0
+  double value_loss_coef = 1.0;  // c_v >= 0
+  double max_grad_norm = 10.0;   // > 0, actor and critic separately; 0 = no clipping
+  double gamma = 0.99;           // γ ∈ [0, 1]
+  double gae_lambda = 0.95;      // λ ∈ [0, 1]
+  bool use_huber_loss = true;
+  double huber_delta = 10.0;  // δ > 0
+  bool use_clipped_value_loss = true;
+  bool use_valuenorm = true;  // off: the critic predicts raw returns (dn = identity)
+  ValueNormOptions value_norm;
+  // Separate Adams, torch's β, ε 1e-5, weight decay 0; lr 7e-4 each (config 5e-4).
+  nn::AdamOptions actor_optimizer = {7e-4, 0.9, 0.999, 1e-5};
+  nn::AdamOptions critic_optimizer = {7e-4, 0.9, 0.999, 1e-5};
+  // Networks (networks.h): hidden_size 64, layer_N 1, Tanh (the script's --use_ReLU is a
+  // store-false flag: B2, B11), the input LayerNorm on, orthogonal init, hidden gain from the
+  // activation, actor head gain 0.01 (--gain), critic head gain 1.
+  int hidden_size = 64;
+  int layer_n = 1;  // >= 0 extra hidden blocks (layer_N): 1 + layer_n hidden layers
+  nn::Activation activation = nn::Activation::kTanh;
+  bool use_feature_normalization = true;
+  double actor_output_gain = 0.01;
+  double critic_output_gain = 1.0;
+  bool use_centralized_v = true;  // the critic on share_obs; false: on the agent's obs (IPPO)
+  // The recurrent variant (rmappo: GRU after the base, chunks of data_chunk_length) is not built
+  // yet: true is refused by Validate ("mappo.recurrent: not yet implemented").
+  bool recurrent = false;
+
+  // The authors' Spread script train_mpe_spread.sh at OP HEAD, MLP variant (B1 `mappo`): the
+  // member defaults above. Deviations recorded (B11 choices): Tanh (the script's flags), MLP
+  // instead of the script's default rmappo, ValueNorm (HEAD, not Pop-Art); Huber as the spec's
+  // h(e) (symmetric; the code's huber_loss masks e < −δ, a case normalised targets do not reach).
+  static MAPPOOptions Spread();
+  // onpolicy/config.py's own defaults (no script flags): 32 threads × 200 steps, ppo_epoch 15,
+  // lr 5e-4 for both, ReLU (use_ReLU's default); the rest as Spread().
+  static MAPPOOptions ConfigDefaults();
+
+  int batch_size(int num_agents) const { return episode_length * n_rollout_threads * num_agents; }
+  // InvalidArgument("<field>.<member>: … (got …)"); the divisibility of the batch is checked by
+  // MAPPO's constructor, which knows N.
+  void Validate(std::string_view field = "mappo") const;
+};
+
+// The rollout (see the top): column-major matrices, one column per (t, e, i).
+class MappoBuffer {
+ public:
+  MappoBuffer(int episode_length, int num_envs, int num_agents, int obs_dim, int share_obs_dim);
+  int num_steps() const { return t_; }
+  int num_envs() const { return e_; }
+  int num_agents() const { return n_; }
+  int columns_per_step() const { return e_ * n_; }
+  int size() const { return t_ * e_ * n_; }  // T·E·N samples
+
+  // Slot t's E·N columns (t = 0 … T for obs, share_obs, values, masks; 0 … T − 1 for the rest).
+  nn::MatrixMap obs(int t) { return Slot(obs_, t); }
+  nn::MatrixMap share_obs(int t) { return Slot(share_obs_, t); }
+  nn::MatrixMap values(int t) { return Slot(values_, t); }
+  nn::MatrixMap masks(int t) { return Slot(masks_, t); }
+  nn::MatrixMap actions(int t) { return Slot(actions_, t); }
+  nn::MatrixMap log_probs(int t) { return Slot(log_probs_, t); }
+  nn::MatrixMap rewards(int t) { return Slot(rewards_, t); }
+  // Whole arrays ((T + 1)·E·N or T·E·N columns).
+  const Eigen::MatrixXf& obs() const { return obs_; }
+  const Eigen::MatrixXf& share_obs() const { return share_obs_; }
+  const Eigen::MatrixXf& values() const { return values_; }
+  const Eigen::MatrixXf& masks() const { return masks_; }
+  const Eigen::MatrixXf& actions() const { return actions_; }
+  const Eigen::MatrixXf& log_probs() const { return log_probs_; }
+  const Eigen::MatrixXf& rewards() const { return rewards_; }
+  const Eigen::MatrixXf& returns() const { return returns_; }
+  const Eigen::MatrixXf& advantages() const { return advantages_; }
+  Eigen::MatrixXf& mutable_returns() { return returns_; }
+  Eigen::MatrixXf& mutable_advantages() { return advantages_; }
+  // The first T·E·N columns of obs (the rollout's observations; Mnemo-π's states).
+  nn::ConstMatrixMap rollout_obs() const { return {obs_.data(), obs_.rows(), size()}; }
+
+  // After the update (§B3): slot T of obs, share_obs and masks is copied to slot 0.
+  void AfterUpdate();
+
+ private:
+  nn::MatrixMap Slot(Eigen::MatrixXf& m, int t) {
+    const Eigen::Index step = Eigen::Index{e_} * n_;
+    return {m.data() + m.rows() * step * t, m.rows(), step};
+  }
+  int t_, e_, n_;
+  Eigen::MatrixXf obs_, share_obs_, values_, masks_, actions_, log_probs_, rewards_, returns_,
+      advantages_;
+};
+
+struct MappoUpdateStats {
+  std::int64_t update = 0;  // this update's 1-based count
+  // Means over the update's mini-batch steps (the authors' train_info averages).
+  double policy_loss = 0.0;       // L_π
+  double value_loss = 0.0;        // L_V (normalised units)
+  double entropy = 0.0;           // mean H of the current policy
+  double ratio = 0.0;             // mean ρ
+  double actor_grad_norm = 0.0;   // ‖∇θ‖ before clipping
+  double critic_grad_norm = 0.0;  // ‖∇φ‖ before clipping
+  double penalty = 0.0;           // the anchor's P (0 without one)
+  double clipfrac = 0.0;          // mean [|ρ − 1| > ε]
+  int actor_steps = 0, critic_steps = 0, value_norm_updates = 0;
+  double advantage_mean = 0.0, advantage_std = 0.0;  // before standardising
+};
+
+class MAPPO {
+ public:
+  // obs_dim: an agent's observation; share_obs_dim: the centralised state (read when
+  // use_centralized_v); num_actions >= 2 (Discrete); num_agents >= 1. Validates (InvalidArgument
+  // "mappo.<field>", e.g. a num_mini_batch that does not divide T·E·N) and initialises from
+  // init_rng: the actor's layers, then the critic's (rMAPPOPolicy's construction order).
+  MAPPO(int obs_dim,
+        int share_obs_dim,
+        int num_actions,
+        int num_agents,
+        MAPPOOptions options,
+        Rng& init_rng);
+
+  const MAPPOOptions& options() const { return options_; }
+  int obs_dim() const { return obs_dim_; }
+  int critic_input_dim() const { return critic_.input_dim(); }
+  int num_actions() const { return num_actions_; }
+  int num_agents() const { return num_agents_; }
+  int batch_size() const { return batch_; }
+  int minibatch_size() const { return minibatch_; }
+  std::int64_t num_updates() const { return num_updates_; }
+  MappoNet& actor() { return actor_; }
+  const MappoNet& actor() const { return actor_; }
+  MappoNet& critic() { return critic_; }
+  const MappoNet& critic() const { return critic_; }
+  const nn::Adam& actor_optimizer() const { return actor_adam_; }
+  const nn::Adam& critic_optimizer() const { return critic_adam_; }
+  const ValueNorm& value_norm() const { return value_norm_; }
+  ValueNorm& value_norm() { return value_norm_; }
+  MappoBuffer MakeBuffer() const;
+
+  // For agent observations (obs_dim × B): sampled action indices (1 × B, as floats) and their
+  // log-probs.
+  void Act(const Eigen::Ref<const Eigen::MatrixXf>& obs,
+           Rng& rng,
+           Eigen::Ref<Eigen::MatrixXf> actions,
+           Eigen::Ref<Eigen::MatrixXf> log_probs);
+  // The argmax actions (1 × B), the first maximal logit (evaluation).
+  void ActDeterministic(const Eigen::Ref<const Eigen::MatrixXf>& obs,
+                        Eigen::Ref<Eigen::MatrixXf> actions);
+  // The critic's values (normalised units, 1 × B) for critic inputs (critic_input_dim × B).
+  void Values(const Eigen::Ref<const Eigen::MatrixXf>& critic_input,
+              Eigen::Ref<Eigen::MatrixXf> values);
+  // The actor's logits at obs (num_actions × B), valid until the actor's next forward pass.
+  nn::ConstMatrixMap Logits(const Eigen::Ref<const Eigen::MatrixXf>& obs) {
+    return actor_.Forward(obs);
+  }
+  // What the critic sees at slot t of the buffer: share_obs(t), or obs(t) for IPPO.
+  nn::MatrixMap CriticInput(MappoBuffer& buffer, int t) const {
+    return options_.use_centralized_v ? buffer.share_obs(t) : buffer.obs(t);
+  }
+
+  // §B4 and §B6 into buffer.returns() / advantages(), values[T] already filled (see the top).
+  // Returns the advantages' mean and population std before standardising.
+  std::pair<double, double> ComputeReturnsAndAdvantages(MappoBuffer& buffer) const;
+
+  // One MAPPO update (see the top). The buffer must have this agent's shape
+  // (InvalidArgument "mappo.buffer").
+  MappoUpdateStats Update(MappoBuffer& buffer, Rng& rng, PolicyAnchor* anchor = nullptr);
+
+  // What one mini-batch step did (its losses before the steps).
+  struct MinibatchResult {
+    double policy_loss = 0.0, value_loss = 0.0, entropy = 0.0, ratio = 0.0, penalty = 0.0;
+    double actor_grad_norm = 0.0, critic_grad_norm = 0.0, clipfrac = 0.0;
+  };
+  // The losses and gradients of one mini-batch (flat buffer indices, advantages computed) into
+  // actor().grads() and critic().grads(), overwritten, WITHOUT the ValueNorm update: `y` holds
+  // the normalised targets (1 × indices.size()) the caller formed. No clipping, no steps.
+  // Update's inner step, exposed for the gradient tests.
+  MinibatchResult ComputeMinibatchGradients(const MappoBuffer& buffer,
+                                            std::span<const int> indices,
+                                            const Eigen::Ref<const Eigen::MatrixXf>& targets,
+                                            PolicyAnchor* anchor,
+                                            int epoch,
+                                            int minibatch);
+
+  // The learning state, bit-exact (record tag "MNEMO-MA" v1): sizes, the update count, both
+  // networks, both Adams and ValueNorm. Load checks every size (InvalidArgument naming the field)
+  // and changes nothing on error.
+  void Save(std::ostream& out) const;
+  void Load(std::istream& in);
+
+ private:
+  void Gather(const MappoBuffer& buffer, std::span<const int> indices);
+  // The actor's part of a mini-batch (gathered) into actor().grads(); the losses into `r`.
+  void ActorGradient(std::span<const int> indices,
+                     PolicyAnchor* anchor,
+                     int epoch,
+                     int minibatch,
+                     MinibatchResult& r);
+  // The critic's part for normalised targets y (1 × M) into critic().grads().
+  void CriticGradient(const Eigen::Ref<const Eigen::MatrixXf>& targets, MinibatchResult& r);
+  MinibatchResult MinibatchStep(const MappoBuffer& buffer,
+                                std::span<const int> indices,
+                                PolicyAnchor* anchor,
+                                int epoch,
+                                int minibatch);
+
+  MAPPOOptions options_;
+  int obs_dim_, num_actions_, num_agents_;
+  int batch_ = 0, minibatch_ = 0;
+  MappoNet actor_, critic_;
+  nn::Adam actor_adam_, critic_adam_;
+  ValueNorm value_norm_;
+  std::int64_t num_updates_ = 0;
+  std::vector<int> permutation_;
+  // Mini-batch workspaces (M columns).
+  Eigen::MatrixXf mb_obs_, mb_cin_, mb_actions_, mb_old_logp_, mb_adv_, mb_returns_, mb_values_,
+      mb_targets_;
+  Eigen::MatrixXf log_softmax_, new_logp_, entropy_, ratio_logp_, dlogp_, dentropy_, dlogits_,
+      anchor_grad_, dvalue_;
+  Eigen::MatrixXf act_log_softmax_;  // acting (num_actions × E·N)
+};
+
+}  // namespace mnemo::agents
