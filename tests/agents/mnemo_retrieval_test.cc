@@ -2,11 +2,11 @@
 // reference/retrieval.h called query by query in double on the same, float-representable, inputs.
 //
 // Comparison: a batched value x matches the reference's y when |x − y| <= 1e-5 · max(1, |y|)
-// (kTol). Indices: when the reference's top-(k+1) scores are separated — every consecutive gap of
-// the sorted scores among the first k+1 is > 1e-3 · max(1, |κ|) (kSeparation) — the retrieved
-// indices must be IDENTICAL, in order. Otherwise they may differ only among near-tied items: an
-// index in one set and not the other has |κ − κ_(k)| within the band, and a position where the
-// orders differ holds two scores within the band.
+// (kRetrievalTol). Indices: when the reference's top-(k+1) scores are separated — every consecutive
+// gap of the sorted scores among the first k+1 is > 1e-3 · max(1, |κ|) (kSeparation) — the
+// retrieved indices must be IDENTICAL, in order. Otherwise they may differ only among near-tied
+// items: an index in one set and not the other has |κ − κ_(k)| within the band, and a position
+// where the orders differ holds two scores within the band.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -34,15 +34,16 @@ using Eigen::MatrixXd;
 using Eigen::MatrixXf;
 using Eigen::VectorXd;
 
-constexpr double kTol = 1e-5;
+constexpr double kRetrievalTol = 1e-5;
 constexpr double kSeparation = 1e-3;
 
 double Band(double y) {
   return kSeparation * std::max(1.0, std::abs(y));
 }
 
-::testing::AssertionResult Close(double x, double y, const std::string& what) {
-  if (std::abs(x - y) <= kTol * std::max(1.0, std::abs(y))) return ::testing::AssertionSuccess();
+::testing::AssertionResult RetrievalClose(double x, double y, const std::string& what) {
+  if (std::abs(x - y) <= kRetrievalTol * std::max(1.0, std::abs(y)))
+    return ::testing::AssertionSuccess();
   return ::testing::AssertionFailure() << what << ": batched " << x << " vs reference " << y;
 }
 
@@ -115,8 +116,8 @@ void CheckAgainstReference(const GradientMemory& memory,
       if (!(sorted[j] - sorted[j + 1] > Band(sorted[j]))) separated = false;
     // My scores are the reference's κ of my indices.
     for (std::size_t j = 0; j < k; ++j)
-      EXPECT_TRUE(Close(out.scores(static_cast<Index>(j), b), kappa(static_cast<Index>(mine[j])),
-                        "score " + std::to_string(j)));
+      EXPECT_TRUE(RetrievalClose(out.scores(static_cast<Index>(j), b),
+                                 kappa(static_cast<Index>(mine[j])), "score " + std::to_string(j)));
     if (separated) {
       ++tally.separated;
       ASSERT_EQ(mine, ref.indices) << "separated scores, different indices";
@@ -156,15 +157,16 @@ void CheckAgainstReference(const GradientMemory& memory,
       aggregate += w(static_cast<Index>(j)) * values.row(static_cast<Index>(mine[j])).transpose();
     if (mine == ref.indices) {
       for (Index c = 0; c < values.cols(); ++c)
-        EXPECT_TRUE(Close(ref.aggregate(c), aggregate(c), "reference self-check"));
+        EXPECT_TRUE(RetrievalClose(ref.aggregate(c), aggregate(c), "reference self-check"));
     }
     for (std::size_t j = 0; j < k; ++j)
-      EXPECT_TRUE(Close(out.weights(static_cast<Index>(j), b), w(static_cast<Index>(j)),
-                        "weight " + std::to_string(j)));
+      EXPECT_TRUE(RetrievalClose(out.weights(static_cast<Index>(j), b), w(static_cast<Index>(j)),
+                                 "weight " + std::to_string(j)));
     for (Index c = 0; c < values.cols(); ++c)
-      EXPECT_TRUE(Close(out.grad_hist(c, b), aggregate(c), "grad_hist " + std::to_string(c)));
-    EXPECT_TRUE(Close(out.nearest_distance(b), dist.minCoeff(), "nearest_distance"));
-    EXPECT_TRUE(Close(out.mean_distance(b), w.dot(dist), "mean_distance"));
+      EXPECT_TRUE(
+          RetrievalClose(out.grad_hist(c, b), aggregate(c), "grad_hist " + std::to_string(c)));
+    EXPECT_TRUE(RetrievalClose(out.nearest_distance(b), dist.minCoeff(), "nearest_distance"));
+    EXPECT_TRUE(RetrievalClose(out.mean_distance(b), w.dot(dist), "mean_distance"));
     EXPECT_GE(out.candidates(b), out.count(b));
   }
 }
