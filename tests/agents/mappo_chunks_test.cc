@@ -17,9 +17,12 @@
 #include "core/errors.h"
 #include "core/rng.h"
 #include "tests/agents/allocation_counting.h"
+#include "tests/support/testing.h"
 
 namespace mnemo::agents {
 namespace {
+
+using ::mnemo::testing::ExpectThrowsNaming;
 
 ChunkLayout ChunksSpreadLayout() {
   return MakeChunkLayout(/*num_threads=*/128, /*num_agents=*/3, /*episode_length=*/25,
@@ -173,37 +176,25 @@ TEST(MappoChunks, ScatterUndoesGather) {
   EXPECT_EQ(again, gathered);
 }
 
-template <typename F>
-void ChunksExpectInvalid(F&& call, const std::string& field, const std::string& value) {
-  try {
-    call();
-    ADD_FAILURE() << "no throw; expected field " << field;
-  } catch (const InvalidArgument& e) {
-    const std::string what = e.what();
-    EXPECT_EQ(what.rfind(field + ":", 0), 0u) << what;
-    EXPECT_NE(what.find(value), std::string::npos) << what;
-  }
-}
-
 TEST(MappoChunks, RefusesBadLayoutsAndArrays) {
   // 1 thread × 1 agent × 25 steps is not a multiple of 10.
-  ChunksExpectInvalid([] { MakeChunkLayout(1, 1, 25, 10); }, "chunks.data_chunk_length", "got 10");
-  ChunksExpectInvalid([] { MakeChunkLayout(0, 3, 25, 10); }, "chunks.num_threads", "got 0");
-  ChunksExpectInvalid([] { MakeChunkLayout(2, -1, 25, 10); }, "chunks.num_agents", "got -1");
-  ChunksExpectInvalid([] { MakeChunkLayout(2, 1, 0, 10); }, "chunks.episode_length", "got 0");
-  ChunksExpectInvalid([] { MakeChunkLayout(2, 1, 5, 0); }, "chunks.data_chunk_length", "got 0");
+  ExpectThrowsNaming([] { MakeChunkLayout(1, 1, 25, 10); }, "chunks.data_chunk_length", "got 10");
+  ExpectThrowsNaming([] { MakeChunkLayout(0, 3, 25, 10); }, "chunks.num_threads", "got 0");
+  ExpectThrowsNaming([] { MakeChunkLayout(2, -1, 25, 10); }, "chunks.num_agents", "got -1");
+  ExpectThrowsNaming([] { MakeChunkLayout(2, 1, 0, 10); }, "chunks.episode_length", "got 0");
+  ExpectThrowsNaming([] { MakeChunkLayout(2, 1, 5, 0); }, "chunks.data_chunk_length", "got 0");
   const ChunkLayout l = MakeChunkLayout(2, 1, 5, 5);  // 2 chunks
   const Eigen::MatrixXf rollout = Eigen::MatrixXf::Zero(2, 10);
   Eigen::MatrixXf out(2, 5);
   const std::vector<int> bad_chunk = {2};
-  ChunksExpectInvalid([&] { GatherChunkSteps(l, bad_chunk, rollout, out); }, "chunks[0]", "got 2");
+  ExpectThrowsNaming([&] { GatherChunkSteps(l, bad_chunk, rollout, out); }, "chunks[0]", "got 2");
   const std::vector<int> one = {1};
   const Eigen::MatrixXf short_rollout = Eigen::MatrixXf::Zero(2, 8);  // 4 slots of E·N = 2 < T
-  ChunksExpectInvalid([&] { GatherChunkSteps(l, one, short_rollout, out); }, "rollout", "got 8");
+  ExpectThrowsNaming([&] { GatherChunkSteps(l, one, short_rollout, out); }, "rollout", "got 8");
   Eigen::MatrixXf wrong_out(2, 4);
-  ChunksExpectInvalid([&] { GatherChunkSteps(l, one, rollout, wrong_out); }, "out", "got 2×4");
+  ExpectThrowsNaming([&] { GatherChunkSteps(l, one, rollout, wrong_out); }, "out", "got 2×4");
   Eigen::MatrixXf masks(5, 1);
-  ChunksExpectInvalid([&] { GatherChunkMasks(l, one, rollout, masks); }, "rollout_masks", "got 2");
+  ExpectThrowsNaming([&] { GatherChunkMasks(l, one, rollout, masks); }, "rollout_masks", "got 2");
 }
 
 TEST(MappoChunks, ShuffleGivesAFreshPermutationPerEpoch) {
@@ -226,8 +217,8 @@ TEST(MappoChunks, ShuffleGivesAFreshPermutationPerEpoch) {
   EXPECT_EQ(again, order);
   if (mnemo::testing::kAllocationCountingAvailable)
     EXPECT_EQ(mnemo::testing::CountAllocations([&] { ShuffleChunks(l, 1, rng, order); }), 0);
-  ChunksExpectInvalid([&] { ShuffleChunks(l, 0, rng, order); }, "num_mini_batch", "got 0");
-  ChunksExpectInvalid([&] { ChunkMiniBatchSize(l, 961); }, "num_mini_batch", "got 961");
+  ExpectThrowsNaming([&] { ShuffleChunks(l, 0, rng, order); }, "num_mini_batch", "got 0");
+  ExpectThrowsNaming([&] { ChunkMiniBatchSize(l, 961); }, "num_mini_batch", "got 961");
 }
 
 // Uniform: each of the 3! orders of 3 chunks comes up with probability 1/6. 6,000 draws: each

@@ -15,9 +15,12 @@
 #include "core/errors.h"
 #include "core/rng.h"
 #include "tests/agents/allocation_counting.h"
+#include "tests/support/testing.h"
 
 namespace mnemo::nn {
 namespace {
+
+using ::mnemo::testing::ExpectThrowsNaming;
 
 template <typename T>
 using GruMat = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
@@ -433,24 +436,15 @@ TEST(Gru, RepeatedCallsDoNotAllocate) {
   EXPECT_EQ(mnemo::testing::CountAllocations(run), 0);
 }
 
-// Expects InvalidArgument whose message starts with "<field>:" and contains `value`.
-template <typename F>
-void GruExpectInvalid(F&& call, const std::string& field, const std::string& value) {
-  try {
-    call();
-    ADD_FAILURE() << "no throw; expected field " << field;
-  } catch (const InvalidArgument& e) {
-    const std::string what = e.what();
-    EXPECT_EQ(what.rfind(field + ":", 0), 0u) << what;
-    EXPECT_NE(what.find(value), std::string::npos) << what;
-  }
-}
-
 TEST(Gru, BadOptionsThrowNamingTheField) {
   EXPECT_NO_THROW((GruOptions{1, 1}.Validate()));
-  GruExpectInvalid([] { Gru g({0, 4}); }, "gru.input_dim", "got 0");
-  GruExpectInvalid([] { Gru g({3, -2}); }, "gru.hidden_dim", "got -2");
-  GruExpectInvalid([] { GruOptions{3, 0}.Validate("actor.rnn"); }, "actor.rnn.hidden_dim", "got 0");
+  ExpectThrowsNaming([] { Gru g({0, 4}); }, "gru.input_dim", "got 0");
+  ExpectThrowsNaming([] { Gru g({3, -2}); }, "gru.hidden_dim", "got -2");
+  ExpectThrowsNaming(
+      [] {
+        GruOptions{3, 0}.Validate("actor.rnn");
+      },
+      "actor.rnn.hidden_dim", "got 0");
 }
 
 }  // namespace

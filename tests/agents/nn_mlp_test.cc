@@ -17,9 +17,12 @@
 #include "agents/nn/mlp.h"
 #include "core/errors.h"
 #include "core/rng.h"
+#include "tests/support/testing.h"
 
 namespace mnemo::nn {
 namespace {
+
+using ::mnemo::testing::ExpectThrowsNaming;
 
 template <typename T>
 using Mat = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
@@ -454,19 +457,6 @@ TEST(Mlp, CopyParamsAndArchitectureChecks) {
   EXPECT_EQ(a.num_params(), 4 * 3 + 4 + 5 * 4 + 5 + 1 * 5 + 1);
 }
 
-// Expects InvalidArgument whose message starts with "<field>:" and contains `value`.
-template <typename F>
-void ExpectInvalid(F&& call, const std::string& field, const std::string& value) {
-  try {
-    call();
-    ADD_FAILURE() << "no throw; expected field " << field;
-  } catch (const InvalidArgument& e) {
-    const std::string what = e.what();
-    EXPECT_EQ(what.rfind(field + ":", 0), 0u) << what;
-    EXPECT_NE(what.find(value), std::string::npos) << what;
-  }
-}
-
 TEST(Mlp, BadOptionsThrowNamingTheField) {
   MlpOptions o;
   o.input_dim = 3;
@@ -474,25 +464,26 @@ TEST(Mlp, BadOptionsThrowNamingTheField) {
   EXPECT_NO_THROW(o.Validate());
   MlpOptions bad = o;
   bad.input_dim = 0;
-  ExpectInvalid([&] { Mlp net(bad); }, "mlp.input_dim", "got 0");
+  ExpectThrowsNaming([&] { Mlp net(bad); }, "mlp.input_dim", "got 0");
   bad = o;
   bad.output_dim = -2;
-  ExpectInvalid([&] { bad.Validate("critic"); }, "critic.output_dim", "got -2");
+  ExpectThrowsNaming([&] { bad.Validate("critic"); }, "critic.output_dim", "got -2");
   bad = o;
   bad.hidden = {256, 0};
-  ExpectInvalid([&] { bad.Validate(); }, "mlp.hidden[1]", "got 0");
+  ExpectThrowsNaming([&] { bad.Validate(); }, "mlp.hidden[1]", "got 0");
   bad = o;
   bad.head = OutputHead::kScaledTanh;
-  ExpectInvalid([&] { bad.Validate(); }, "mlp.action_low", "size 0");
+  ExpectThrowsNaming([&] { bad.Validate(); }, "mlp.action_low", "size 0");
   bad.action_low = {1.0f};
   bad.action_high = {1.0f};
-  ExpectInvalid([&] { bad.Validate(); }, "mlp.action_high[0]", "got 1");
+  ExpectThrowsNaming([&] { bad.Validate(); }, "mlp.action_high[0]", "got 1");
   bad.action_high = {std::nanf("")};
-  ExpectInvalid([&] { bad.Validate(); }, "mlp.action_high[0]", "nan");
+  ExpectThrowsNaming([&] { bad.Validate(); }, "mlp.action_high[0]", "nan");
   bad = o;
   bad.action_low = {0.0f};
-  ExpectInvalid([&] { bad.Validate(); }, "mlp.action_low", "identity");
-  ExpectInvalid([] { ParseActivation("gelu", "critic.activation"); }, "critic.activation", "gelu");
+  ExpectThrowsNaming([&] { bad.Validate(); }, "mlp.action_low", "identity");
+  ExpectThrowsNaming([] { ParseActivation("gelu", "critic.activation"); }, "critic.activation",
+                     "gelu");
   EXPECT_EQ(ParseActivation("tanh", "a"), Activation::kTanh);
   EXPECT_EQ(ParseActivation("leaky_relu", "a"), Activation::kLeakyRelu);
   EXPECT_EQ(ParseOutputHead("scaled_tanh", "h"), OutputHead::kScaledTanh);
