@@ -102,7 +102,8 @@ with open(sys.argv[1], "w") as fh:
 )PY";
 
 TEST(MinatarNumpyRandom, MatchesNumpyRandomState) {
-  const testing::NumpyScriptRun run = testing::RunNumpyScript(kMinatarNumpyScript, "minatar_numpy");
+  const ::mnemo::testing::NumpyScriptRun run =
+      ::mnemo::testing::RunNumpyScript(kMinatarNumpyScript, "minatar_numpy");
   if (!run.skip.empty()) MNEMO_SKIP_OR_FAIL(run.skip);
   ASSERT_TRUE(run.error.empty()) << run.error;
   const std::vector<std::string>& lines = run.lines;

@@ -44,7 +44,8 @@ with open(sys.argv[1], "w") as fh:
 )PY";
 
 TEST(MpeNumpyPcg64, MatchesNumpyGeneratorAndV3Reset) {
-  const testing::NumpyScriptRun run = testing::RunNumpyScript(kMpePcgScript, "mpe_pcg");
+  const ::mnemo::testing::NumpyScriptRun run =
+      ::mnemo::testing::RunNumpyScript(kMpePcgScript, "mpe_pcg");
   if (!run.skip.empty()) MNEMO_SKIP_OR_FAIL(run.skip);
   ASSERT_TRUE(run.error.empty()) << run.error;
   const std::vector<std::string>& lines = run.lines;

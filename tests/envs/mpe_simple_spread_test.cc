@@ -439,7 +439,8 @@ with open(sys.argv[1], "w") as fh:
 )PY";
 
 TEST(MpeSimpleSpread, ResetMatchesNumpySeedThenUniformDraws) {
-  const testing::NumpyScriptRun run = testing::RunNumpyScript(kMpeNumpyScript, "mpe_numpy");
+  const ::mnemo::testing::NumpyScriptRun run =
+      ::mnemo::testing::RunNumpyScript(kMpeNumpyScript, "mpe_numpy");
   if (!run.skip.empty()) MNEMO_SKIP_OR_FAIL(run.skip);
   ASSERT_TRUE(run.error.empty()) << run.error;
   std::vector<double> values;
