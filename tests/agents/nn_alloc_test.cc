@@ -108,6 +108,9 @@ TEST(NnAllocation, CountingSeesAnEigenAllocation) {
   const long n = mnemo::testing::CountAllocations([] {
     Eigen::MatrixXf m(10, 100);
     m.setZero();
+    // The buffer escapes (an empty asm that may read it), or GCC may fold m(3, 3) to 0 and drop
+    // the malloc/free pair altogether (it did, in one unity batch).
+    asm volatile("" : : "g"(m.data()) : "memory");
     EXPECT_EQ(m(3, 3), 0.0f);
   });
   EXPECT_EQ(n, 1);

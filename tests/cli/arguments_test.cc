@@ -95,10 +95,10 @@ TEST(CliArguments, NonFiniteOptionValuesAreRefused) {
 
 TEST(CliArguments, UnknownSubcommandIsNamedWithTheValidOnes) {
   MNEMO_REQUIRE_MNEMO_BINARY();
-  ExpectUsageError({"orcale"},
-                   {"'orcale'", "audit, env, eval, oracle, train", "did you mean 'oracle'"});
+  ExpectUsageError({"orcale"}, {"'orcale'", "audit, env, eval, experiment, oracle, train",
+                                "did you mean 'oracle'"});
   ExpectUsageError({"env", "lst"}, {"'lst'", "describe, list, rollout", "did you mean 'list'"});
-  ExpectUsageError({}, {"a subcommand is required", "audit, env, eval, oracle, train"});
+  ExpectUsageError({}, {"a subcommand is required", "audit, env, eval, experiment, oracle, train"});
   ExpectUsageError({"env"}, {"a subcommand is required", "describe, list, rollout"});
   ExpectUsageError({"audit", "--no-such-flag"}, {"--no-such-flag"});
 }
