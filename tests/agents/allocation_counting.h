@@ -5,9 +5,10 @@
 // Eigen allocates with malloc, not operator new, so counting operator new would miss it;
 // operator new calls malloc, so it is counted too. Not under AddressSanitizer, which owns malloc.
 //
-// The replacements must be defined once per executable: exactly one test file (nn_alloc_test.cc)
-// defines MNEMO_DEFINE_ALLOCATION_HOOKS before including this header; every other file just
-// includes it and calls CountAllocations (tests_agents is one executable, so they all see them).
+// The replacements must be defined once per executable: they live in allocation_hooks.h, which
+// exactly one test file (nn_alloc_test.cc) includes; every other file includes this header and
+// calls CountAllocations (tests_agents is one executable, so they all see them). Not a macro
+// before this header: in a unity batch an earlier file's #include makes #pragma once skip it.
 #pragma once
 
 #include <atomic>
@@ -51,44 +52,3 @@ long CountAllocations(F&& f) {
 }
 
 }  // namespace mnemo::testing
-
-#if MNEMO_ALLOC_COUNTING && defined(MNEMO_DEFINE_ALLOCATION_HOOKS)
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-void __libc_free(void*);
-
-void* malloc(std::size_t n) {
-  mnemo::testing::CountAllocation();
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t n, std::size_t size) {
-  mnemo::testing::CountAllocation();
-  return __libc_calloc(n, size);
-}
-void* realloc(void* p, std::size_t n) {
-  mnemo::testing::CountAllocation();
-  return __libc_realloc(p, n);
-}
-void free(void* p) {
-  __libc_free(p);
-}
-void* aligned_alloc(std::size_t alignment, std::size_t n) {
-  mnemo::testing::CountAllocation();
-  return __libc_memalign(alignment, n);
-}
-void* memalign(std::size_t alignment, std::size_t n) {
-  mnemo::testing::CountAllocation();
-  return __libc_memalign(alignment, n);
-}
-int posix_memalign(void** out, std::size_t alignment, std::size_t n) {
-  mnemo::testing::CountAllocation();
-  void* p = __libc_memalign(alignment, n);
-  if (p == nullptr) return 12;  // ENOMEM
-  *out = p;
-  return 0;
-}
-}
-#endif

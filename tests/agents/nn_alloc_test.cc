@@ -1,8 +1,8 @@
 // agents/nn does not touch the heap inside an update step: after a first step with the largest
 // batch, forward, backward, clipping, Adam and Polyak run with zero calls to malloc.
 //
-// The counting hooks are in allocation_counting.h; this file defines them for tests_agents.
-#define MNEMO_DEFINE_ALLOCATION_HOOKS
+// The counting hooks are in allocation_hooks.h; this file is the one that includes it (defines
+// them) for tests_agents.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -14,6 +14,7 @@
 #include "agents/nn/mlp.h"
 #include "agents/nn/param_ops.h"
 #include "tests/agents/allocation_counting.h"
+#include "tests/agents/allocation_hooks.h"
 
 namespace mnemo::nn {
 namespace {
