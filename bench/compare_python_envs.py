@@ -10,7 +10,7 @@ The originals are run from source directories the user passes; nothing of theirs
                       environment.py, scenarios/simple_spread.py, core.py, scenario.py).
   --mpe-core-src DIR  a checkout of openai/multiagent-particle-envs (DIR/multiagent/core.py,
                       scenario.py), used only for the files the --mpe-src tree lacks.
-The figures in the README came from these files (fetched to /tmp/originals/, outside mnemo):
+The figures in the README came from these files (fetched to a directory ORIGINALS outside this repository):
 kenjyoung/MinAtar minatar/environment.py @42741e5 and minatar/environments/*.py @6fbf090 (the
 v1.0.15 rules: 100 episodes of specs/minatar.md §7 Protocol B give its step and return totals);
 marlbenchmark/on-policy onpolicy/envs/mpe/{MPE_env,environment,scenarios/simple_spread}.py
@@ -20,8 +20,8 @@ multiagent/core.py @72b8d73 and multiagent/scenario.py @570e777.
 How to reproduce (Debian: apt-get install python3-numpy; run with /usr/bin/python3):
   cmake --preset default && ninja -C build env_speed_bench       # Release, -O2
   /usr/bin/python3 bench/compare_python_envs.py build/bench/env_speed_bench \\
-      --minatar-src /tmp/originals/MinAtar --mpe-src /tmp/originals/on-policy \\
-      --mpe-core-src /tmp/originals/multiagent-particle-envs
+      --minatar-src ORIGINALS/MinAtar --mpe-src ORIGINALS/on-policy \\
+      --mpe-core-src ORIGINALS/multiagent-particle-envs
 Prefix the last command with /work/tools/quiet_run.sh (if present) on a shared machine.
 
 What is measured. Both sides replay one fixed action sequence per task (splitmix64 seeded with

@@ -319,7 +319,9 @@ TEST(ExperimentPlan, SlurmAndParallelHoldEveryCellOnceAndTheCommandRunsIt) {
 TEST(ExperimentPlan, RequiresAKnownEmitFormat) {
   MNEMO_REQUIRE_MNEMO_BINARY();
   const RunResult r = RunMnemo(
-      {"experiment", "plan", ExpRunSmokeSuite(), "--out", "/tmp/x", "--emit", "pbs"}, RunOptions());
+      {"experiment", "plan", ExpRunSmokeSuite(), "--out",
+       (std::filesystem::temp_directory_path() / "mnemo-plan-unused").string(), "--emit", "pbs"},
+      RunOptions());
   EXPECT_EQ(r.exit_code, 2) << r.Describe();
 }
 

@@ -101,7 +101,7 @@ TEST(Runner, CellRecordRoundTripsThroughItsJson) {
 
 TEST(Runner, OptionsValidateNamesTheField) {
   RunnerOptions o;
-  o.out_dir = "/tmp/x";
+  o.out_dir = (std::filesystem::temp_directory_path() / "mnemo-runner-unused").string();
   o.mnemo_binary = "/bin/sh";
   EXPECT_NO_THROW(o.Validate());
   o.jobs = 0;
