@@ -34,3 +34,17 @@ if(NOT MNEMO_SANITIZE STREQUAL "OFF")
                       ${CMAKE_CURRENT_SOURCE_DIR}/mnemo/selection_loops.cc APPEND PROPERTY
                COMPILE_DEFINITIONS MNEMO_NO_ISA_CLONES)
 endif()
+
+# Unity batches (cmake/MnemoUnity.cmake) for all but
+# - the GEMM kernels: each defines its MNEMO_GEMM_* attribute macros for gemm_blocked_impl.h and is
+#   compiled for its own ISA level;
+# - the three training loops, whose file-local helpers (LoopState, ProgressHeader, ...) share
+#   names and which each say `using namespace run_files`.
+# (CMake keeps the files with COMPILE_OPTIONS above out of the batches by itself.)
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/nn/gemm_kernels_avx2.cc
+                            ${CMAKE_CURRENT_SOURCE_DIR}/nn/gemm_kernels_avx512.cc
+                            ${CMAKE_CURRENT_SOURCE_DIR}/train/trainer.cc
+                            ${CMAKE_CURRENT_SOURCE_DIR}/train/on_policy_trainer.cc
+                            ${CMAKE_CURRENT_SOURCE_DIR}/train/mappo_trainer.cc PROPERTIES
+  SKIP_UNITY_BUILD_INCLUSION ON)
+mnemo_unity(mnemo_agents)

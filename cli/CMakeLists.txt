@@ -6,6 +6,9 @@ file(GLOB _mnemo_cli_common_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR
 add_library(mnemo_cli_common STATIC ${_mnemo_cli_common_sources})
 target_include_directories(mnemo_cli_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mnemo_cli_common PUBLIC mnemo::core PRIVATE fmt::fmt CLI11::CLI11)
+# PIC: the oracle links it into the Python module (python/); in a unity batch any symbol pulls in
+# the whole batch's object.
+set_target_properties(mnemo_cli_common PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The oracle's request handling is a library of its own (mnemo_oracle) so that tests can drive it
 # line by line without a process. agents/ gives it the batched float32 kernels of `--backend fast`.
@@ -41,7 +44,8 @@ if(GIT_FOUND AND EXISTS "${PROJECT_SOURCE_DIR}/.git")
                   OUTPUT_VARIABLE MNEMO_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE
                   ERROR_QUIET)
 endif()
-set_source_files_properties(${_mnemo_train_sources} PROPERTIES
+# Only on the file that reads it: a source with its own definitions stays out of the unity batches.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/train/command.cc PROPERTIES
   COMPILE_DEFINITIONS "MNEMO_GIT_REVISION=\"${MNEMO_GIT_REVISION}\"")
 target_link_libraries(mnemo PRIVATE mnemo_oracle mnemo_cli_common mnemo::theory mnemo::envs mnemo::agents
                       mnemo::experiments CLI11::CLI11 fmt::fmt
@@ -51,3 +55,9 @@ target_link_libraries(mnemo PRIVATE mnemo_oracle mnemo_cli_common mnemo::theory 
 # (envs/CMakeLists.txt), where the installed binary looks for them (MujocoAssetsDir()).
 # The executable is also in the export set of find_package(mnemo), as mnemo::mnemo.
 install(TARGETS mnemo EXPORT mnemoTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# Unity batches with MNEMO_UNITY_BUILD (cmake/MnemoUnity.cmake): the headers the subcommands share
+# (CLI11, nlohmann json, fmt, Eigen) parsed once per batch.
+mnemo_unity(mnemo_cli_common)
+mnemo_unity(mnemo_oracle)
+mnemo_unity(mnemo)

@@ -7,6 +7,10 @@ if(MNEMO_SANITIZE STREQUAL "ON" OR MNEMO_SANITIZE STREQUAL "address")
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  # Executables not position-independent: the instrumented `mnemo` has 1.8 million relative
+  # relocations (43 MB of .rela.dyn) to apply at every start, and the CLI tests start it hundreds
+  # of times; -no-pie takes a start from ~0.48 s to ~0.30 s.
+  add_link_options($<$<STREQUAL:$<TARGET_PROPERTY:TYPE>,EXECUTABLE>:-no-pie>)
 elseif(MNEMO_SANITIZE STREQUAL "thread")
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
   add_link_options(-fsanitize=thread)

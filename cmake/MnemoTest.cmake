@@ -1,7 +1,7 @@
 # mnemo_test(NAME SOURCES a.cc [b.cc ...] LABELS layer|layer-slow [LINKS targets...] [ENV K=V...]
 #            [TIMEOUT seconds] [NO_UNITY])
 # One GoogleTest executable (a whole layer's tests), its tests discovered into ctest with the given
-# label. Each test has a ceiling, so that a runaway check fails CI instead of hanging it: 300 s by
+# label (or, with MNEMO_TEST_SHARDS, registered as a few shards: below). Each test has a ceiling, so that a runaway check fails CI instead of hanging it: 300 s by
 # default, more only for executables labelled `<layer>-slow`. With MNEMO_UNITY_BUILD the
 # executable is a unity build (cmake/MnemoUnity.cmake) unless NO_UNITY is given.
 function(mnemo_test name)
@@ -39,7 +39,41 @@ function(mnemo_test name)
   if(ARG_ENV)
     list(APPEND _props ENVIRONMENT "${ARG_ENV}")
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES ${_props})
+  if(MNEMO_TEST_SHARDS)
+    list(LENGTH ARG_SOURCES _n_sources)
+    math(EXPR _shards "(${_n_sources} + 2) / 3")
+    mnemo_test_shards(${name} SHARDS ${_shards} LABEL ${ARG_LABELS} ENV ${ARG_ENV})
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES ${_props})
+  endif()
+endfunction()
+
+# MNEMO_TEST_SHARDS (ON in the `asan` preset): each test executable becomes a few ctest entries,
+# GoogleTest shards (GTEST_TOTAL_SHARDS / GTEST_SHARD_INDEX) of about three test files' worth,
+# instead of one entry per test. Under ASan + UBSan a process start costs ~0.25 s (the runtime
+# registers and, at exit, scans some 50 MB of instrumented globals), more than a typical test runs:
+# ~2100 starts were about half of the ASan pass's test time. The default preset keeps one process
+# per test, which also shows that no test depends on another's leftovers.
+option(MNEMO_TEST_SHARDS "One ctest entry per GoogleTest shard instead of per test (sanitizer passes)" OFF)
+
+# mnemo_test_shards(exe SHARDS n LABEL label [ENV K=V...] [SUFFIX s] [FILTER gtest-filter])
+# Entries "<exe><s>/shard:<i>of<n>"; a shard's ceiling is 900 s (it runs many tests).
+function(mnemo_test_shards name)
+  cmake_parse_arguments(ARG "" "SHARDS;LABEL;SUFFIX;FILTER" "ENV" ${ARGN})
+  if(NOT ARG_SHARDS GREATER 0)
+    set(ARG_SHARDS 1)
+  endif()
+  if(NOT ARG_FILTER)
+    set(ARG_FILTER "*")
+  endif()
+  math(EXPR _last "${ARG_SHARDS} - 1")
+  foreach(_i RANGE 0 ${_last})
+    set(_test "${name}${ARG_SUFFIX}/shard:${_i}of${ARG_SHARDS}")
+    add_test(NAME ${_test} COMMAND ${name} --gtest_brief=1 --gtest_filter=${ARG_FILTER})
+    set(_env "GTEST_TOTAL_SHARDS=${ARG_SHARDS}" "GTEST_SHARD_INDEX=${_i}" ${ARG_ENV})
+    set_tests_properties(${_test} PROPERTIES LABELS "${ARG_LABEL}" TIMEOUT 900
+      ENVIRONMENT "${_env}" SKIP_REGULAR_EXPRESSION "MNEMO_GEMM: this CPU")
+  endforeach()
 endfunction()
 
 # The precompiled header every test executable reuses (it must be built with the same flags).

@@ -94,6 +94,11 @@ void RequireNonEmpty(Eigen::Index size, std::string_view field) {
   if (size == 0) ThrowInvalid(field, "must not be empty");
 }
 
+int RequireAtLeastOne(int n, std::string_view field) {
+  if (n < 1) ThrowInvalid(field, "must be >= 1 (got " + std::to_string(n) + ")");
+  return n;
+}
+
 void RequireProbabilityVector(const Eigen::Ref<const Eigen::VectorXd>& p,
                               std::string_view field,
                               double tol) {

@@ -84,6 +84,7 @@ void RequireAllPositive(const Eigen::Ref<const Eigen::MatrixXd>& x, std::string_
 void RequireAllNonNegative(const Eigen::Ref<const Eigen::MatrixXd>& x, std::string_view field);
 void RequireSize(Eigen::Index actual, Eigen::Index expected, std::string_view field);
 void RequireNonEmpty(Eigen::Index size, std::string_view field);
+int RequireAtLeastOne(int n, std::string_view field);  // a dimension or count: returns n if >= 1
 
 // The tolerance rule for probability vectors: every entry finite and >= 0, and |Σ p − 1| <= tol,
 // ABSOLUTE, with tol = 1e-9 by default. That is tight for doubles (a sum of n doubles each within

@@ -7,3 +7,4 @@ add_library(mnemo::experiments ALIAS mnemo_experiments)
 target_include_directories(mnemo_experiments PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mnemo_experiments PUBLIC mnemo::core yaml-cpp Boost::headers fmt::fmt
                                                 nlohmann_json::nlohmann_json)
+mnemo_unity(mnemo_experiments)  # with MNEMO_UNITY_BUILD (cmake/MnemoUnity.cmake)

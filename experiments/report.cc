@@ -128,7 +128,8 @@ Csv ParseCsv(const std::string& text, const fs::path& path) {
   return csv;
 }
 
-struct Cell {
+// A cell as the report reads it back from a results folder (not suite.h's Cell, which is planned).
+struct ReportedCell {
   json entry;  // the manifest's entry, for the duplicate check
   std::string id, algo, env, pair, dir_rel;
   bool mnemo = false;
@@ -160,7 +161,7 @@ std::string FolderName(const fs::path& p) {
   return name.empty() ? p.string() : name;
 }
 
-void LoadCellFiles(Cell& cell, int final_evaluations) {
+void LoadCellFiles(ReportedCell& cell, int final_evaluations) {
   const fs::path cell_json = cell.dir / "cell.json";
   const std::optional<std::string> cj = ReadText(cell_json);
   if (!cj) return;  // not run in this folder
@@ -213,13 +214,13 @@ void LoadCellFiles(Cell& cell, int final_evaluations) {
 }
 
 // A done cell with a finite final score (a diverged evaluation's NaN keeps it out).
-bool InStatistics(const Cell& c) {
+bool InStatistics(const ReportedCell& c) {
   return c.status == "done" && std::isfinite(c.final_score);
 }
 
 struct Results {
   std::vector<std::string> suites, folders;
-  std::map<std::string, Cell> cells;  // by id
+  std::map<std::string, ReportedCell> cells;  // by id
   std::vector<PaperNumber> paper;
   std::set<std::string> paper_sources;  // the manifests' "paper_source" texts
 };
@@ -245,7 +246,7 @@ Results Load(const ReportOptions& options) {
     for (std::size_t i = 0; i < cells.size(); ++i) {
       const json& e = cells[i];
       const std::string w = fmt::format("{}.cells[{}]", where, i);
-      Cell c;
+      ReportedCell c;
       c.entry = e;
       c.id = StringField(e, "id", w);
       c.algo = StringField(e, "algo", w);
@@ -267,7 +268,7 @@ Results Load(const ReportOptions& options) {
         results.cells.emplace(c.id, std::move(c));
         continue;
       }
-      Cell& old = it->second;
+      ReportedCell& old = it->second;
       if (old.entry != c.entry)
         ThrowInvalid(w, "cell \"" + c.id + "\" is listed differently in " + old.source + " and " +
                             c.source + ": " + old.entry.dump() + " vs " + e.dump());
@@ -316,7 +317,7 @@ Results Load(const ReportOptions& options) {
 // Statistics per pair
 
 struct Arm {
-  std::vector<const Cell*> done;
+  std::vector<const ReportedCell*> done;
   std::vector<double> scores;
   double mean = kNaN, std = kNaN, iqm = kNaN, wall = kNaN;
 };
@@ -337,7 +338,7 @@ struct PairStats {
 void FillArm(Arm& arm) {
   double wall_sum = 0.0;
   int walls = 0;
-  for (const Cell* c : arm.done) {
+  for (const ReportedCell* c : arm.done) {
     arm.scores.push_back(c->final_score);
     if (std::isfinite(c->wall_seconds)) wall_sum += c->wall_seconds, ++walls;
   }
@@ -449,7 +450,7 @@ Curve LearningCurve(const Arm& arm) {
   Curve curve;
   if (arm.done.empty()) return curve;
   std::vector<double> steps = arm.done.front()->eval_step;
-  for (const Cell* c : arm.done) {
+  for (const ReportedCell* c : arm.done) {
     std::vector<double> keep;
     for (double s : steps)
       if (std::find(c->eval_step.begin(), c->eval_step.end(), s) != c->eval_step.end())
@@ -458,7 +459,7 @@ Curve LearningCurve(const Arm& arm) {
   }
   for (double s : steps) {
     std::vector<double> values;
-    for (const Cell* c : arm.done) {
+    for (const ReportedCell* c : arm.done) {
       const auto at = std::find(c->eval_step.begin(), c->eval_step.end(), s) - c->eval_step.begin();
       if (std::isfinite(c->eval_return[at])) values.push_back(c->eval_return[at]);
     }
@@ -531,7 +532,7 @@ std::vector<DiagnosticRow> DiagnosticRows(const std::vector<PairStats>& pairs) {
       // The known columns, then any other mnemo_* column a trainer logs (e.g. a new one).
       std::vector<Diagnostic> columns = Diagnostics();
       std::set<std::string> others;
-      for (const Cell* c : arm->done)
+      for (const ReportedCell* c : arm->done)
         for (const std::string& name : c->progress.names)
           if (name.rfind("mnemo_", 0) == 0 && name != "mnemo_active" && !KnownDiagnostic(name))
             others.insert(name);
@@ -543,7 +544,7 @@ std::vector<DiagnosticRow> DiagnosticRows(const std::vector<PairStats>& pairs) {
         row.column = d.column;
         row.meaning = d.meaning;
         std::vector<double> values;
-        for (const Cell* c : arm->done) {
+        for (const ReportedCell* c : arm->done) {
           const std::vector<double>* col = c->progress.Column(d.column);
           if (col == nullptr) continue;
           // Mnemo-π logs zeros while it is inactive (mnemo_active = 0): those rows are skipped.
@@ -1043,7 +1044,7 @@ ReportSummary WriteReport(const ReportOptions& options) {
                      IsDeterministicFamily(p.algo) ? "10–20% (Mnemo-G)" : "5–10% (Mnemo-π)"));
   line();
 
-  std::vector<const Cell*> missing;
+  std::vector<const ReportedCell*> missing;
   for (const auto& [id, c] : results.cells)
     if (!InStatistics(c)) missing.push_back(&c);
   if (!missing.empty()) {
@@ -1051,7 +1052,7 @@ ReportSummary WriteReport(const ReportOptions& options) {
     line();
     line("| Cell | Status | Evaluations so far |");
     line("|---|---|---|");
-    for (const Cell* c : missing)
+    for (const ReportedCell* c : missing)
       line(fmt::format("| {} | {} | {} |", c->id,
                        c->status == "done" ? "done, final score not finite" : c->status,
                        c->eval_step.size()));

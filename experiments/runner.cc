@@ -35,7 +35,8 @@ constexpr const char* kManifestFile = "manifest.json";
 constexpr const char* kCellFile = "cell.json";
 constexpr const char* kLogFile = "train.log";
 
-std::string ReadText(const fs::path& path) {
+// The whole file; "" if it cannot be read (a missing manifest reads as "different").
+std::string ReadTextOrEmpty(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream buffer;
   buffer << in.rdbuf();
@@ -77,7 +78,7 @@ bool CheckOutput(const Suite& suite, const std::string& suite_origin, const fs::
     throw InvalidArgument(fmt::format("--out: {} exists and is not a directory", out.string()));
   const fs::path frozen_path = out / kSuiteFile;
   if (fs::exists(frozen_path, ec)) {
-    const Suite frozen = ParseSuite(ReadText(frozen_path), frozen_path.string());
+    const Suite frozen = ParseSuite(ReadTextOrEmpty(frozen_path), frozen_path.string());
     const std::string diff = DescribeDifference(frozen, frozen_path.string(), suite, suite_origin);
     if (!diff.empty())
       throw InvalidArgument(fmt::format(
@@ -110,7 +111,8 @@ void WriteOutput(const Suite& suite,
         fmt::format("--out: cannot create {} ({})", (out / "cells").string(), ec.message()));
   if (!frozen) WriteFileAtomically(out / kSuiteFile, suite_text);
   const std::string manifest = ManifestJson(suite);
-  if (ReadText(out / kManifestFile) != manifest) WriteFileAtomically(out / kManifestFile, manifest);
+  if (ReadTextOrEmpty(out / kManifestFile) != manifest)
+    WriteFileAtomically(out / kManifestFile, manifest);
 }
 
 struct Running {
@@ -284,7 +286,7 @@ std::optional<CellRecord> ReadCellRecord(const fs::path& path) {
   if (!fs::exists(path, ec)) return std::nullopt;
   // JSON is YAML's flow style: yaml-cpp reads it.
   try {
-    const YAML::Node n = YAML::Load(ReadText(path));
+    const YAML::Node n = YAML::Load(ReadTextOrEmpty(path));
     CellRecord r;
     r.status = n["status"].as<std::string>();
     r.wall_seconds = n["wall_seconds"].as<double>();

@@ -81,10 +81,25 @@ mnemo_layer_tests(agents LINKS mnemo::agents Ceres::ceres)
 # agents/nn/gemm.h picks a GEMM kernel at run time: run the agents tests once more per path, forced by
 # MNEMO_GEMM (the default entries above run the widest path the CPU has). A path the CPU lacks makes
 # Gemm throw "MNEMO_GEMM: this CPU ... cannot run ..."; ctest reports those entries as skipped.
-foreach(_gemm_path eigen avx2 avx512)
-  gtest_discover_tests(tests_agents TEST_SUFFIX "/gemm:${_gemm_path}" DISCOVERY_TIMEOUT 120
-    PROPERTIES LABELS agents TIMEOUT 300 ENVIRONMENT "MNEMO_GEMM=${_gemm_path}"
-    SKIP_REGULAR_EXPRESSION "MNEMO_GEMM: this CPU")
+# Under the sanitizers the repetitions are there for the kernels' memory accesses, not the numbers:
+# they run the suites that call Gemm (the GEMM tests themselves, the layers, the agents' updates)
+# on the two narrower paths only (avx512 is the default entries' path on a CPU that has it).
+set(_gemm_paths eigen avx2 avx512)
+set(_gemm_filter "*")
+if(NOT MNEMO_SANITIZE STREQUAL "OFF")
+  set(_gemm_paths eigen avx2)
+  set(_gemm_filter "Gemm*:Mlp*:ConvMlp*:Conv2d*:Gru*:LayerNorm*:TD3*:DDPG*:PPO*:Mappo*")
+endif()
+foreach(_gemm_path IN LISTS _gemm_paths)
+  if(MNEMO_TEST_SHARDS)
+    mnemo_test_shards(tests_agents SHARDS 3 LABEL agents SUFFIX "/gemm:${_gemm_path}"
+                      FILTER "${_gemm_filter}" ENV "MNEMO_GEMM=${_gemm_path}")
+  else()
+    gtest_discover_tests(tests_agents TEST_SUFFIX "/gemm:${_gemm_path}" DISCOVERY_TIMEOUT 120
+      TEST_FILTER "${_gemm_filter}"
+      PROPERTIES LABELS agents TIMEOUT 300 ENVIRONMENT "MNEMO_GEMM=${_gemm_path}"
+      SKIP_REGULAR_EXPRESSION "MNEMO_GEMM: this CPU")
+  endif()
 endforeach()
 # Outside GoogleTest: the Python module's unittest suites, the installed package's consumer and the
 # audit's standalone witness scripts.

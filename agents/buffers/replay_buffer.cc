@@ -13,8 +13,8 @@
 namespace mnemo::agents {
 namespace {
 
-constexpr char kMagic[] = "MNEMO-RB";
-constexpr std::uint32_t kVersion = 1;
+constexpr char kReplayBufferMagic[] = "MNEMO-RB";
+constexpr std::uint32_t kReplayBufferVersion = 1;
 
 void RequireFiniteEntries(const Eigen::Ref<const Eigen::VectorXd>& v, std::string_view field) {
   for (Eigen::Index i = 0; i < v.size(); ++i)
@@ -140,7 +140,7 @@ void ReplayBuffer::Get(std::int64_t index, ReplayBatch& one) const {
 }
 
 void ReplayBuffer::Save(std::ostream& out) const {
-  WriteRecordTag(out, kMagic, kVersion);
+  WriteRecordTag(out, kReplayBufferMagic, kReplayBufferVersion);
   nn::BinaryWriter w(out);
   w.U32(static_cast<std::uint32_t>(obs_dim_));
   w.U32(static_cast<std::uint32_t>(action_dim_));
@@ -158,7 +158,7 @@ void ReplayBuffer::Save(std::ostream& out) const {
 }
 
 void ReplayBuffer::Load(std::istream& in) {
-  ReadRecordTag(in, kMagic, kVersion, "replay_buffer");
+  ReadRecordTag(in, kReplayBufferMagic, kReplayBufferVersion, "replay_buffer");
   nn::BinaryReader r(in);
   r.ExpectU32(static_cast<std::uint32_t>(obs_dim_), "replay_buffer.obs_dim", "this buffer");
   r.ExpectU32(static_cast<std::uint32_t>(action_dim_), "replay_buffer.action_dim", "this buffer");

@@ -15,8 +15,8 @@
 namespace mnemo::agents {
 namespace {
 
-constexpr char kMagic[] = "MNEMO-DD";
-constexpr std::uint32_t kVersion = 1;
+constexpr char kDdpgMagic[] = "MNEMO-DD";
+constexpr std::uint32_t kDdpgVersion = 1;
 
 void RequireBatchShape(const ReplayBatch& b, int obs, int act) {
   const Eigen::Index n = b.size();
@@ -238,7 +238,7 @@ void DDPG::RandomAction(Rng& rng, Eigen::Ref<Eigen::VectorXd> action) const {
 }
 
 void DDPG::Save(std::ostream& out) const {
-  WriteRecordTag(out, kMagic, kVersion);
+  WriteRecordTag(out, kDdpgMagic, kDdpgVersion);
   nn::BinaryWriter w(out);
   w.I64(num_updates_);
   w.I64(num_actor_updates_);
@@ -247,7 +247,7 @@ void DDPG::Save(std::ostream& out) const {
 }
 
 void DDPG::Load(std::istream& in) {
-  ReadRecordTag(in, kMagic, kVersion, "ddpg");
+  ReadRecordTag(in, kDdpgMagic, kDdpgVersion, "ddpg");
   nn::BinaryReader r(in);
   const std::int64_t updates = r.I64("ddpg.num_updates");
   const std::int64_t actor_updates = r.I64("ddpg.num_actor_updates");

@@ -23,8 +23,8 @@ namespace {
 
 using Eigen::Index;
 
-constexpr char kMagic[] = "MNEMO-MA";
-constexpr std::uint32_t kVersion = 1;
+constexpr char kMappoMagic[] = "MNEMO-MA";
+constexpr std::uint32_t kMappoVersion = 1;
 
 void RequireAtLeast(std::int64_t v, std::int64_t lo, const std::string& field) {
   if (v < lo) ThrowInvalid(field, fmt::format("must be >= {} (got {})", lo, v));
@@ -483,7 +483,7 @@ MappoUpdateStats MAPPO::Update(MappoBuffer& buffer, Rng& rng, PolicyAnchor* anch
 }
 
 void MAPPO::Save(std::ostream& out) const {
-  WriteRecordTag(out, kMagic, kVersion);
+  WriteRecordTag(out, kMappoMagic, kMappoVersion);
   nn::BinaryWriter w(out);
   w.U32(static_cast<std::uint32_t>(obs_dim_));
   w.U32(static_cast<std::uint32_t>(critic_.input_dim()));
@@ -498,7 +498,7 @@ void MAPPO::Save(std::ostream& out) const {
 }
 
 void MAPPO::Load(std::istream& in) {
-  ReadRecordTag(in, kMagic, kVersion, "mappo");
+  ReadRecordTag(in, kMappoMagic, kMappoVersion, "mappo");
   nn::BinaryReader r(in);
   r.ExpectU32(static_cast<std::uint32_t>(obs_dim_), "mappo.obs_dim", "agent");
   r.ExpectU32(static_cast<std::uint32_t>(critic_.input_dim()), "mappo.critic_input_dim", "agent");

@@ -18,8 +18,8 @@
 namespace mnemo::agents {
 namespace {
 
-constexpr char kMagic[] = "MNEMO-MN";
-constexpr std::uint32_t kVersion = 1;
+constexpr char kMappoNetworksMagic[] = "MNEMO-MN";
+constexpr std::uint32_t kMappoNetworksVersion = 1;
 
 using Eigen::Index;
 
@@ -192,7 +192,7 @@ void MappoNet::Backward(const Eigen::Ref<const Eigen::MatrixXf>& dy) {
 }
 
 void MappoNet::Save(std::ostream& out) const {
-  WriteRecordTag(out, kMagic, kVersion);
+  WriteRecordTag(out, kMappoNetworksMagic, kMappoNetworksVersion);
   nn::BinaryWriter w(out);
   w.U32(static_cast<std::uint32_t>(options_.input_dim));
   w.U32(static_cast<std::uint32_t>(options_.hidden_size));
@@ -205,7 +205,7 @@ void MappoNet::Save(std::ostream& out) const {
 }
 
 void MappoNet::Load(std::istream& in) {
-  ReadRecordTag(in, kMagic, kVersion, "mappo.network");
+  ReadRecordTag(in, kMappoNetworksMagic, kMappoNetworksVersion, "mappo.network");
   nn::BinaryReader r(in);
   r.ExpectU32(static_cast<std::uint32_t>(options_.input_dim), "mappo.network.input_dim", "network");
   r.ExpectU32(static_cast<std::uint32_t>(options_.hidden_size), "mappo.network.hidden_size",

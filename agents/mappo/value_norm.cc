@@ -14,8 +14,8 @@
 
 namespace mnemo::agents {
 namespace {
-constexpr char kMagic[] = "MNEMO-VN";
-constexpr std::uint32_t kVersion = 1;
+constexpr char kValueNormMagic[] = "MNEMO-VN";
+constexpr std::uint32_t kValueNormVersion = 1;
 }  // namespace
 
 void ValueNormOptions::Validate(std::string_view field) const {
@@ -67,7 +67,7 @@ float ValueNorm::stddev() const {
 }
 
 void ValueNorm::Save(std::ostream& out) const {
-  WriteRecordTag(out, kMagic, kVersion);
+  WriteRecordTag(out, kValueNormMagic, kValueNormVersion);
   nn::BinaryWriter w(out);
   const float state[3] = {m_, s_, w_};
   w.F32s(state, 3);
@@ -75,7 +75,7 @@ void ValueNorm::Save(std::ostream& out) const {
 }
 
 void ValueNorm::Load(std::istream& in) {
-  ReadRecordTag(in, kMagic, kVersion, "mappo.value_norm");
+  ReadRecordTag(in, kValueNormMagic, kValueNormVersion, "mappo.value_norm");
   nn::BinaryReader r(in);
   float state[3];
   r.F32s(state, 3, "mappo.value_norm.state");

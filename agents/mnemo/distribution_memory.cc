@@ -18,8 +18,8 @@ namespace {
 
 using Eigen::Index;
 
-constexpr char kMagic[] = "MNEMO-PM";
-constexpr std::uint32_t kVersion = 1;
+constexpr char kDistributionMemoryMagic[] = "MNEMO-PM";
+constexpr std::uint32_t kDistributionMemoryVersion = 1;
 
 Index ValueDim(PolicyKind kind, Index action_dim) {
   RequireNonEmpty(action_dim, "action_dim");
@@ -62,20 +62,6 @@ void RequireProbabilityColumns(const Eigen::Ref<const Eigen::MatrixXf>& probs) {
       ThrowInvalid("probs", fmt::format("column {}: must sum to 1 within {} (got sum {})", j,
                                         FormatNumber(tol), FormatNumber(sum)));
   }
-}
-
-void WriteBytes(std::ostream& out, const std::string& bytes) {
-  nn::BinaryWriter(out).U64(bytes.size());
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-}
-
-std::string ReadBytes(std::istream& in, std::string_view field) {
-  const std::uint64_t n = nn::BinaryReader(in).U64(field);
-  if (n > (1u << 20)) ThrowInvalid(field, fmt::format("implausible length (got {})", n));
-  std::string s(static_cast<std::size_t>(n), '\0');
-  in.read(s.data(), static_cast<std::streamsize>(n));
-  if (static_cast<std::uint64_t>(in.gcount()) != n) ThrowInvalid(field, "the stream ended early");
-  return s;
 }
 
 }  // namespace
@@ -150,7 +136,7 @@ Eigen::VectorXf DistributionMemory::Probs(std::size_t logical) const {
 }
 
 void DistributionMemory::Save(std::ostream& out) const {
-  agents::WriteRecordTag(out, kMagic, kVersion);
+  agents::WriteRecordTag(out, kDistributionMemoryMagic, kDistributionMemoryVersion);
   nn::BinaryWriter w(out);
   w.U32(static_cast<std::uint32_t>(kind_));
   w.U64(static_cast<std::uint64_t>(state_dim()));
@@ -170,12 +156,12 @@ void DistributionMemory::Save(std::ostream& out) const {
     w.F32s(row_s.data(), static_cast<std::size_t>(row_s.size()));
     w.F32s(row_v.data(), static_cast<std::size_t>(row_v.size()));
   }
-  WriteBytes(out, items_.rng().Save());
+  nn::BinaryWriter(out).String(items_.rng().Save());
 }
 
 void DistributionMemory::Load(std::istream& in) {
   const std::string record = "distribution_memory";
-  agents::ReadRecordTag(in, kMagic, kVersion, record);
+  agents::ReadRecordTag(in, kDistributionMemoryMagic, kDistributionMemoryVersion, record);
   nn::BinaryReader r(in);
   r.ExpectU32(static_cast<std::uint32_t>(kind_), record + ".kind", "memory");
   r.ExpectU64(static_cast<std::uint64_t>(state_dim()), record + ".state_dim", "memory");
@@ -196,7 +182,7 @@ void DistributionMemory::Load(std::istream& in) {
     r.F32s(keys.col(slot).data(), static_cast<std::size_t>(keys.rows()), record + ".states");
     r.F32s(values.col(slot).data(), static_cast<std::size_t>(values.rows()), record + ".values");
   }
-  const std::string rng_state = ReadBytes(in, record + ".rng");
+  const std::string rng_state = nn::BinaryReader(in).String(record + ".rng");
   // The items must be what Insert accepts.
   try {
     if (kind_ == PolicyKind::kDiagGaussian)

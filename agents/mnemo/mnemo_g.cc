@@ -20,13 +20,8 @@ namespace {
 
 using Eigen::Index;
 
-constexpr char kMagic[] = "MNEMO-MG";
-constexpr std::uint32_t kVersion = 1;
-
-int RequireDim(int n, std::string_view field) {
-  if (n < 1) ThrowInvalid(field, fmt::format("must be >= 1 (got {})", n));
-  return n;
-}
+constexpr char kMnemoGMagic[] = "MNEMO-MG";
+constexpr std::uint32_t kMnemoGVersion = 1;
 
 void RequireColumns(Index got, Index expected, std::string_view what, std::string_view field) {
   if (got != expected)
@@ -38,20 +33,6 @@ double MeanOf(const Eigen::Ref<const Eigen::VectorXf>& x) {
   double s = 0.0;
   for (Index i = 0; i < x.size(); ++i) s += x(i);
   return x.size() > 0 ? s / static_cast<double>(x.size()) : 0.0;
-}
-
-void WriteBytes(std::ostream& out, const std::string& bytes) {
-  nn::BinaryWriter(out).U64(bytes.size());
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-}
-
-std::string ReadBytes(std::istream& in, std::string_view field) {
-  const std::uint64_t n = nn::BinaryReader(in).U64(field);
-  if (n > (1u << 20)) ThrowInvalid(field, fmt::format("implausible length (got {})", n));
-  std::string s(static_cast<std::size_t>(n), '\0');
-  in.read(s.data(), static_cast<std::streamsize>(n));
-  if (static_cast<std::uint64_t>(in.gcount()) != n) ThrowInvalid(field, "the stream ended early");
-  return s;
 }
 
 }  // namespace
@@ -125,10 +106,10 @@ void MnemoGOptions::Validate(std::string_view field) const {
 
 MnemoG::MnemoG(int obs_dim, int action_dim, int batch_size, MnemoGOptions options)
     : options_((options.Validate(), std::move(options))),
-      obs_dim_(RequireDim(obs_dim, "mnemo.obs_dim")),
-      action_dim_(RequireDim(action_dim, "mnemo.action_dim")),
+      obs_dim_(RequireAtLeastOne(obs_dim, "mnemo.obs_dim")),
+      action_dim_(RequireAtLeastOne(action_dim, "mnemo.action_dim")),
       memory_(obs_dim_, action_dim_, options_.memory) {
-  RequireDim(batch_size, "mnemo.batch_size");
+  RequireAtLeastOne(batch_size, "mnemo.batch_size");
   running_all_.setZero(action_dim_, 1);  // ∇^all_0 := 0 (eq. 9)
   env_query_.setZero(obs_dim_, 1);
   env_gradient_.setZero(action_dim_, 1);
@@ -268,7 +249,7 @@ void MnemoG::Apply(const Eigen::Ref<const Eigen::MatrixXf>& states,
 // Checkpoints.
 
 void MnemoG::Save(std::ostream& out) const {
-  WriteRecordTag(out, kMagic, kVersion);
+  WriteRecordTag(out, kMnemoGMagic, kMnemoGVersion);
   nn::BinaryWriter w(out);
   w.U32(static_cast<std::uint32_t>(obs_dim_));
   w.U32(static_cast<std::uint32_t>(action_dim_));
@@ -289,7 +270,7 @@ void MnemoG::Save(std::ostream& out) const {
     w.F32s(row_s.data(), row_s.size());
     w.F32s(row_g.data(), row_g.size());
   }
-  WriteBytes(out, memory_.rng().Save());
+  nn::BinaryWriter(out).String(memory_.rng().Save());
   // ∇^all_{t−1}, the clock, the pending environment state / pair.
   w.F32s(running_all_.data(), running_all_.size());
   w.F64(progress_);
@@ -309,7 +290,7 @@ void MnemoG::Save(std::ostream& out) const {
 }
 
 void MnemoG::Load(std::istream& in) {
-  ReadRecordTag(in, kMagic, kVersion, "mnemo");
+  ReadRecordTag(in, kMnemoGMagic, kMnemoGVersion, "mnemo");
   nn::BinaryReader r(in);
   r.ExpectU32(static_cast<std::uint32_t>(obs_dim_), "mnemo.obs_dim", "transform");
   r.ExpectU32(static_cast<std::uint32_t>(action_dim_), "mnemo.action_dim", "transform");
@@ -329,7 +310,7 @@ void MnemoG::Load(std::istream& in) {
     r.F32s(values.col(slot).data(), static_cast<std::size_t>(action_dim_),
            "mnemo.memory.gradients");
   }
-  const std::string rng_state = ReadBytes(in, "mnemo.memory.rng");
+  const std::string rng_state = nn::BinaryReader(in).String("mnemo.memory.rng");
   Eigen::MatrixXf running(action_dim_, 1), env_query(obs_dim_, 1), env_gradient(action_dim_, 1);
   r.F32s(running.data(), static_cast<std::size_t>(action_dim_), "mnemo.running_fused");
   const double progress = r.F64("mnemo.progress");

@@ -22,19 +22,14 @@ namespace {
 
 using Eigen::Index;
 
-constexpr char kMagic[] = "MNEMO-PI";
-constexpr std::uint32_t kVersion = 1;
+constexpr char kMnemoPiMagic[] = "MNEMO-PI";
+constexpr std::uint32_t kMnemoPiVersion = 1;
 // A column whose log-ratio log π_θ − ℓ exceeds this at Apply (or whose literal eq. 17 log-ratio
 // does at preparation) keeps PPO's denominator and is counted as a failure: beyond e^30 the
 // surrogate's gradient (ρ · Â / M · (a − μ)/σ²) leaves float's range after a few products, and
 // one inf turns the global gradient-norm clip into NaN for every parameter.
 constexpr double kMaxLogRatio = 30.0;
 constexpr double kHalfLog2Pi = 0.91893853320467274178;  // ½ log 2π
-
-int RequireDim(int n, std::string_view field) {
-  if (n < 1) ThrowInvalid(field, fmt::format("must be >= 1 (got {})", n));
-  return n;
-}
 
 batched::PolicyKind BatchedKind(PolicyKind kind) {
   return kind == PolicyKind::kDiagGaussian ? batched::PolicyKind::kDiagGaussian
@@ -43,20 +38,6 @@ batched::PolicyKind BatchedKind(PolicyKind kind) {
 
 bool UsesAlignment(MnemoPiForm form) {
   return form == MnemoPiForm::kAlignRatio || form == MnemoPiForm::kAlignKLPenalty;
-}
-
-void WriteBytes(std::ostream& out, const std::string& bytes) {
-  nn::BinaryWriter(out).U64(bytes.size());
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-}
-
-std::string ReadBytes(std::istream& in, std::string_view field) {
-  const std::uint64_t n = nn::BinaryReader(in).U64(field);
-  if (n > (1u << 20)) ThrowInvalid(field, fmt::format("implausible length (got {})", n));
-  std::string s(static_cast<std::size_t>(n), '\0');
-  in.read(s.data(), static_cast<std::streamsize>(n));
-  if (static_cast<std::uint64_t>(in.gcount()) != n) ThrowInvalid(field, "the stream ended early");
-  return s;
 }
 
 void WriteMatrix(nn::BinaryWriter& w, const Eigen::MatrixXf& m) {
@@ -236,8 +217,8 @@ MnemoPiForm ParseMnemoPiForm(std::string_view name, std::string_view field) {
 
 MnemoPi::MnemoPi(PolicyKind kind, int obs_dim, int action_dim, MnemoPiOptions options)
     : kind_(kind),
-      obs_dim_(RequireDim(obs_dim, "mnemo_pi.obs_dim")),
-      action_dim_(RequireDim(action_dim, "mnemo_pi.action_dim")),
+      obs_dim_(RequireAtLeastOne(obs_dim, "mnemo_pi.obs_dim")),
+      action_dim_(RequireAtLeastOne(action_dim, "mnemo_pi.action_dim")),
       options_((options.Validate(), std::move(options))),
       memory_(BatchedKind(kind), obs_dim_, action_dim_, options_.memory),
       fusion_rng_(options_.fusion_seed) {
@@ -561,7 +542,7 @@ void MnemoPi::StoreColumns() {
 }
 
 void MnemoPi::Save(std::ostream& out) const {
-  WriteRecordTag(out, kMagic, kVersion);
+  WriteRecordTag(out, kMnemoPiMagic, kMnemoPiVersion);
   nn::BinaryWriter w(out);
   w.U32(kind_ == PolicyKind::kDiagGaussian ? 0 : 1);
   w.U32(static_cast<std::uint32_t>(obs_dim_));
@@ -569,7 +550,7 @@ void MnemoPi::Save(std::ostream& out) const {
   w.U32(static_cast<std::uint32_t>(options_.form));
   w.U32(static_cast<std::uint32_t>(options_.history));
   memory_.Save(out);
-  WriteBytes(out, fusion_rng_.Save());
+  nn::BinaryWriter(out).String(fusion_rng_.Save());
   // The prepared rollout.
   w.I64(iteration_);
   w.I64(static_cast<std::int64_t>(prepared_cols_));
@@ -589,7 +570,7 @@ void MnemoPi::Save(std::ostream& out) const {
 }
 
 void MnemoPi::Load(std::istream& in) {
-  ReadRecordTag(in, kMagic, kVersion, "mnemo_pi");
+  ReadRecordTag(in, kMnemoPiMagic, kMnemoPiVersion, "mnemo_pi");
   nn::BinaryReader r(in);
   r.ExpectU32(kind_ == PolicyKind::kDiagGaussian ? 0 : 1, "mnemo_pi.kind", "anchor");
   r.ExpectU32(static_cast<std::uint32_t>(obs_dim_), "mnemo_pi.obs_dim", "anchor");
@@ -599,7 +580,7 @@ void MnemoPi::Load(std::istream& in) {
   batched::DistributionMemory memory = memory_;
   WithFieldPrefix("mnemo_pi", [&] { memory.Load(in); });
   Rng rng;
-  rng.Restore(ReadBytes(in, "mnemo_pi.fusion_rng"), "mnemo_pi.fusion_rng");
+  rng.Restore(nn::BinaryReader(in).String("mnemo_pi.fusion_rng"), "mnemo_pi.fusion_rng");
   const std::int64_t iteration = r.I64("mnemo_pi.iteration");
   const std::int64_t cols = r.I64("mnemo_pi.prepared_columns");
   constexpr std::int64_t kMaxCols = std::int64_t{1} << 31;

@@ -43,6 +43,19 @@ void BinaryReader::Bytes(void* data, std::size_t n, std::string_view field) {
                             std::to_string(n) + " bytes)");
 }
 
+void BinaryWriter::String(const std::string& bytes) {
+  U64(bytes.size());
+  Bytes(bytes.data(), bytes.size());
+}
+
+std::string BinaryReader::String(std::string_view field) {
+  const std::uint64_t n = U64(field);
+  if (n > (1u << 20)) ThrowInvalid(field, "implausible length (got " + std::to_string(n) + ")");
+  std::string s(static_cast<std::size_t>(n), '\0');
+  Bytes(s.data(), s.size(), field);
+  return s;
+}
+
 void BinaryReader::Header(RecordKind kind, std::string_view record) {
   const std::string r(record);
   char magic[sizeof kFormatMagic];

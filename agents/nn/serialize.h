@@ -35,6 +35,8 @@ class BinaryWriter {
   void I64(std::int64_t v);
   void F64(double v);
   void F32s(const float* data, std::size_t n);
+  // u64 length · the bytes (an Rng's saved state, for instance).
+  void String(const std::string& bytes);
 
  private:
   void Bytes(const void* data, std::size_t n);
@@ -52,6 +54,8 @@ class BinaryReader {
   std::int64_t I64(std::string_view field);
   double F64(std::string_view field);
   void F32s(float* data, std::size_t n, std::string_view field);
+  // What String wrote; a length above 1 MiB is refused as implausible before anything is read.
+  std::string String(std::string_view field);
   // Reads a u32 and throws unless it equals `expected`: "<field>: stored X, this … has Y".
   void ExpectU32(std::uint32_t expected, std::string_view field, std::string_view what);
   void ExpectU64(std::uint64_t expected, std::string_view field, std::string_view what);

@@ -16,8 +16,8 @@
 namespace mnemo::agents {
 namespace {
 
-constexpr char kMagic[] = "MNEMO-PO";
-constexpr std::uint32_t kVersion = 1;
+constexpr char kPpoMagic[] = "MNEMO-PO";
+constexpr std::uint32_t kPpoVersion = 1;
 
 void RequireAtLeast(std::int64_t v, std::int64_t lo, const std::string& field) {
   if (v < lo)
@@ -661,7 +661,7 @@ PPOUpdateStats PPO::Update(RolloutBuffer& buffer, Rng& rng, PolicyAnchor* anchor
 }
 
 void PPO::Save(std::ostream& out) const {
-  WriteRecordTag(out, kMagic, kVersion);
+  WriteRecordTag(out, kPpoMagic, kPpoVersion);
   nn::BinaryWriter w(out);
   w.U32(kind_ == PolicyKind::kDiagGaussian ? 0u : 1u);
   w.U32(static_cast<std::uint32_t>(obs_dim_));
@@ -676,7 +676,7 @@ void PPO::Save(std::ostream& out) const {
 }
 
 void PPO::Load(std::istream& in) {
-  ReadRecordTag(in, kMagic, kVersion, "ppo");
+  ReadRecordTag(in, kPpoMagic, kPpoVersion, "ppo");
   nn::BinaryReader r(in);
   r.ExpectU32(kind_ == PolicyKind::kDiagGaussian ? 0u : 1u, "ppo.kind", "agent");
   r.ExpectU32(static_cast<std::uint32_t>(obs_dim_), "ppo.obs_dim", "agent");

@@ -15,8 +15,8 @@
 namespace mnemo::agents {
 namespace {
 
-constexpr char kMagic[] = "MNEMO-RO";
-constexpr std::uint32_t kVersion = 1;
+constexpr char kRolloutBufferMagic[] = "MNEMO-RO";
+constexpr std::uint32_t kRolloutBufferVersion = 1;
 
 int RequireAtLeastOne(int v, const char* field) {
   if (v < 1) ThrowInvalid(field, "must be >= 1 (got " + std::to_string(v) + ")");
@@ -63,7 +63,7 @@ void RolloutBuffer::Shuffle(Rng& rng) {
 }
 
 void RolloutBuffer::Save(std::ostream& out) const {
-  WriteRecordTag(out, kMagic, kVersion);
+  WriteRecordTag(out, kRolloutBufferMagic, kRolloutBufferVersion);
   nn::BinaryWriter w(out);
   w.U32(static_cast<std::uint32_t>(num_steps_));
   w.U32(static_cast<std::uint32_t>(num_envs_));
@@ -77,7 +77,7 @@ void RolloutBuffer::Save(std::ostream& out) const {
 }
 
 void RolloutBuffer::Load(std::istream& in) {
-  ReadRecordTag(in, kMagic, kVersion, "rollout_buffer");
+  ReadRecordTag(in, kRolloutBufferMagic, kRolloutBufferVersion, "rollout_buffer");
   nn::BinaryReader r(in);
   r.ExpectU32(static_cast<std::uint32_t>(num_steps_), "rollout_buffer.num_steps", "buffer");
   r.ExpectU32(static_cast<std::uint32_t>(num_envs_), "rollout_buffer.num_envs", "buffer");

@@ -18,8 +18,8 @@
 namespace mnemo::agents {
 namespace {
 
-constexpr char kMagic[] = "MNEMO-T3";
-constexpr std::uint32_t kVersion = 1;
+constexpr char kTd3Magic[] = "MNEMO-T3";
+constexpr std::uint32_t kTd3Version = 1;
 
 void RequireBatchShape(const ReplayBatch& b, int obs, int act) {
   const Eigen::Index n = b.size();
@@ -603,7 +603,7 @@ void TD3::RandomAction(Rng& rng, Eigen::Ref<Eigen::VectorXd> action) const {
 }
 
 void TD3::Save(std::ostream& out) const {
-  WriteRecordTag(out, kMagic, kVersion);
+  WriteRecordTag(out, kTd3Magic, kTd3Version);
   nn::BinaryWriter w(out);
   w.I64(num_updates_);
   w.I64(num_actor_updates_);
@@ -613,7 +613,7 @@ void TD3::Save(std::ostream& out) const {
 }
 
 void TD3::Load(std::istream& in) {
-  ReadRecordTag(in, kMagic, kVersion, "td3");
+  ReadRecordTag(in, kTd3Magic, kTd3Version, "td3");
   nn::BinaryReader r(in);
   const std::int64_t updates = r.I64("td3.num_updates");
   const std::int64_t actor_updates = r.I64("td3.num_actor_updates");

@@ -17,10 +17,10 @@
 namespace mnemo::agents {
 namespace {
 
-constexpr char kMagic[8] = {'M', 'N', 'E', 'M', 'O', 'C', 'K', 'P'};
+constexpr char kCheckpointMagic[8] = {'M', 'N', 'E', 'M', 'O', 'C', 'K', 'P'};
 constexpr std::size_t kMaxNameLength = 255;
 // magic + version + count (header) and the checksum (trailer)
-constexpr std::size_t kHeaderBytes = sizeof kMagic + 4 + 4;
+constexpr std::size_t kHeaderBytes = sizeof kCheckpointMagic + 4 + 4;
 constexpr std::size_t kTrailerBytes = 4;
 
 std::uint32_t Crc32(std::string_view bytes) {
@@ -138,7 +138,7 @@ std::string EncodeCheckpoint(const Checkpoint& checkpoint) {
     total += 4 + s.name.size() + 8 + s.bytes.size();
   std::string out;
   out.reserve(total);
-  out.append(kMagic, sizeof kMagic);
+  out.append(kCheckpointMagic, sizeof kCheckpointMagic);
   PutU32(out, kCheckpointFormatVersion);
   PutU32(out, static_cast<std::uint32_t>(checkpoint.sections().size()));
   for (const CheckpointSection& s : checkpoint.sections()) {
@@ -157,13 +157,15 @@ Checkpoint DecodeCheckpoint(std::string_view data, std::string_view source) {
   if (data.size() < kHeaderBytes + kTrailerBytes)
     fail("truncated: " + std::to_string(data.size()) + " bytes, a checkpoint has at least " +
          std::to_string(kHeaderBytes + kTrailerBytes));
-  if (std::memcmp(data.data(), kMagic, sizeof kMagic) != 0)
+  if (std::memcmp(data.data(), kCheckpointMagic, sizeof kCheckpointMagic) != 0)
     fail("not a Mnemo checkpoint (the file does not start with MNEMOCKP)");
-  const auto version = static_cast<std::uint32_t>(GetLittleEndian(data, sizeof kMagic, 4));
+  const auto version =
+      static_cast<std::uint32_t>(GetLittleEndian(data, sizeof kCheckpointMagic, 4));
   if (version != kCheckpointFormatVersion)
     fail("checkpoint format version " + std::to_string(version) + ", this build reads version " +
          std::to_string(kCheckpointFormatVersion));
-  const auto count = static_cast<std::uint32_t>(GetLittleEndian(data, sizeof kMagic + 4, 4));
+  const auto count =
+      static_cast<std::uint32_t>(GetLittleEndian(data, sizeof kCheckpointMagic + 4, 4));
   const std::size_t body_end = data.size() - kTrailerBytes;  // where the checksum starts
 
   // Structure first (every size within the file), so that the message says what is wrong.

@@ -151,4 +151,14 @@ std::string FormatOptionalNumber(const std::optional<double>& x) {
   return x ? FormatNumber(*x) : "null";
 }
 
+const char* EvictionName(Eviction e) {
+  return e == Eviction::kFifo ? "fifo" : "reservoir";
+}
+
+Eviction ParseEviction(const std::string& name, const std::string& key) {
+  if (name == "fifo") return Eviction::kFifo;
+  if (name == "reservoir") return Eviction::kReservoir;
+  ThrowInvalid(key, "unknown eviction, expected fifo or reservoir (got " + name + ")");
+}
+
 }  // namespace mnemo::agents::config_values

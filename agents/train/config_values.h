@@ -10,6 +10,8 @@
 #include <string_view>
 #include <vector>
 
+#include "reference/evolution_trace.h"
+
 namespace mnemo::agents::config_values {
 
 // The node as text for messages: its scalar, or its YAML flow form.
@@ -39,5 +41,10 @@ std::string FormatBool(bool b);
 std::string FormatString(const std::string& s);
 std::string FormatIntList(const std::vector<int>& v);
 std::string FormatOptionalNumber(const std::optional<double>& x);
+
+// The memories' eviction rule by name (reference/evolution_trace.h has no names for Eviction):
+// "fifo" | "reservoir"; any other name throws naming `key`.
+const char* EvictionName(Eviction e);
+Eviction ParseEviction(const std::string& name, const std::string& key);
 
 }  // namespace mnemo::agents::config_values

@@ -23,16 +23,6 @@ namespace V = config_values;
 using Node = YAML::Node;
 using Key = const std::string&;
 
-// reference/evolution_trace.h has no names for Eviction: these are the ones the config uses.
-const char* EvictionName(Eviction e) {
-  return e == Eviction::kFifo ? "fifo" : "reservoir";
-}
-Eviction ParseEviction(const std::string& name, const std::string& key) {
-  if (name == "fifo") return Eviction::kFifo;
-  if (name == "reservoir") return Eviction::kReservoir;
-  ThrowInvalid(key, "unknown eviction, expected fifo or reservoir (got " + name + ")");
-}
-
 }  // namespace
 
 #define MNEMO_NUMBER_KEY(NAME, FIELD)                                                              \
@@ -76,10 +66,10 @@ std::vector<ConfigKey> MnemoConfigKeys() {
       MNEMO_SIZE_KEY("mnemo.memory.capacity", memory.capacity),
       ConfigKey{"mnemo.memory.eviction", "fifo | reservoir",
                 [](TrainConfig& c, const Node& v, Key k) {
-                  c.mnemo.memory.eviction = ParseEviction(V::Scalar(v, k, "a name"), k);
+                  c.mnemo.memory.eviction = V::ParseEviction(V::Scalar(v, k, "a name"), k);
                 },
                 [](const TrainConfig& c) {
-                  return V::FormatString(EvictionName(c.mnemo.memory.eviction));
+                  return V::FormatString(V::EvictionName(c.mnemo.memory.eviction));
                 }},
       ConfigKey{"mnemo.memory.seed", "integer >= 0",
                 [](TrainConfig& c, const Node& v, Key k) { c.mnemo.memory.seed = V::Uint64(v, k); },

@@ -24,14 +24,6 @@ namespace V = config_values;
 using Node = YAML::Node;
 using Key = const std::string&;
 
-const char* EvictionName(Eviction e) {
-  return e == Eviction::kFifo ? "fifo" : "reservoir";
-}
-Eviction ParseEviction(const std::string& name, const std::string& key) {
-  if (name == "fifo") return Eviction::kFifo;
-  if (name == "reservoir") return Eviction::kReservoir;
-  ThrowInvalid(key, "unknown eviction, expected fifo or reservoir (got " + name + ")");
-}
 const char* TransportName(SampleTransport t) {
   return t == SampleTransport::kAsWritten ? "as_written" : "barycentric_projection";
 }
@@ -92,10 +84,10 @@ std::vector<ConfigKey> MnemoPiConfigKeys() {
       PI_SIZE_KEY("mnemo_pi.memory.capacity", memory.capacity),
       ConfigKey{"mnemo_pi.memory.eviction", "fifo | reservoir",
                 [](TrainConfig& c, const Node& v, Key k) {
-                  c.mnemo_pi.memory.eviction = ParseEviction(V::Scalar(v, k, "a name"), k);
+                  c.mnemo_pi.memory.eviction = V::ParseEviction(V::Scalar(v, k, "a name"), k);
                 },
                 [](const TrainConfig& c) {
-                  return V::FormatString(EvictionName(c.mnemo_pi.memory.eviction));
+                  return V::FormatString(V::EvictionName(c.mnemo_pi.memory.eviction));
                 }},
       PI_KEY("mnemo_pi.memory.seed", "integer >= 0", memory.seed, V::Uint64, V::FormatUint),
       // retrieval (reference/retrieval.h, state_similarity.h)
