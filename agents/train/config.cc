@@ -5,6 +5,7 @@
 #include <set>
 
 #include "agents/nn/layers.h"
+#include "agents/ppo/ppo.h"
 #include "agents/train/config_values.h"
 #include "agents/train/mappo_config_keys.h"
 #include "agents/train/mnemo_pi_config_keys.h"
@@ -374,6 +375,9 @@ void ValidateEnv(const TrainConfig& c) {
     ThrowInvalid("train.env_id", "needs a Box observation space; " + c.env_id + " has " +
                                      env->observation_space().ToString() + " (got " + c.env_id +
                                      ")");
+  // The conv torso reads a 10×10×C grid: refused here, with the config, not when PPO is built.
+  if (c.algo == Algo::kPpo && c.ppo.network == PpoNetwork::kMinAtarConv)
+    MinAtarConvShape(env->observation_space().dim(), "ppo.network");
 }
 
 // Warm-up and batch against the run (the algorithm's own Validate checks each field alone).

@@ -449,6 +449,21 @@ TEST(TrainConfig, LoopFieldsAreValidated) {
   EXPECT_TRUE(Contains(ConfigErrorOf([&] { c.Validate(); }), "td3.batch_size: must not exceed"));
 }
 
+TEST(TrainConfig, MinAtarConvOnAnEnvWithoutAGridIsRefusedWithTheConfig) {
+  TrainConfig c;
+  c.algo = Algo::kPpo;
+  c.ppo = PPOOptions::CleanRLDiscrete();
+  c.total_steps = 100'000;
+  c.ppo.network = PpoNetwork::kMinAtarConv;
+  c.env_id = "MinAtar/Breakout-v1";  // 10×10×4
+  EXPECT_NO_THROW(c.Validate());
+  c.env_id = "CartPole-v1";  // 4 values: no 10×10 grid
+  const std::string error = ConfigErrorOf([&] { c.Validate(); });
+  EXPECT_EQ(error.rfind("ppo.network: minatar_conv needs a 10x10xC grid observation", 0), 0u)
+      << error;
+  EXPECT_TRUE(Contains(error, "dimension 4")) << error;
+}
+
 TEST(TrainConfig, DiscreteAndUnknownEnvsAreRefused) {
   TrainConfig c;
   c.total_steps = 100'000;
