@@ -26,11 +26,10 @@
 # is 32 × 2048: 4 iterations; Pendulum its preset's 307,200): ≈ 125 s per seed-arm over the 8
 # continuous tasks, × 6 × 1.1 (Mnemo-π) ≈ 820 s; CartPole + LunarLander ≈ 50 s; the five
 # MinAtar games at 196,608 steps ≈ 25 s per cell × 30 × 1.1 ≈ 825 s.
-# Total ≈ 7,400 CPU s ≈ 62 min with two jobs; the rest of the 90 minutes is the margin for
-# slower cores (and the MAPPO cells, below).
-#
-# Not here yet: MAPPO on simple_spread (`mnemo train --algo mappo` is being written); enable the
-# commented entry at the end then, with the id `mnemo env list` gives the task.
+# MAPPO on simple_spread, 201,600 steps = 63 iterations of 128 × 25 (≈ 0.5 CPU s per iteration,
+# README): ≈ 32 s per seed-arm × 6 × 1.2 (Mnemo-π) ≈ 230 s.
+# Total ≈ 7,600 CPU s ≈ 64 min with two jobs; the rest of the 90 minutes is the margin for
+# slower cores.
 name: small
 seeds: [123, 321, 666]
 protocol:
@@ -86,6 +85,8 @@ entries:
            MinAtar/SpaceInvaders-v1]
     steps: 196608
     protocol: {eval_every: 16384, checkpoint_every: 65536}
-  # - algo: mappo
-  #   envs: [simple_spread]
-  #   steps: 200000
+  # MAPPO (Mnemo-π) on the particle world: the preset's 128 copies × 25 steps, 63 iterations.
+  - algo: mappo
+    envs: [mpe/simple_spread]
+    steps: 201600
+    protocol: {eval_every: 40000, eval_episodes: 10, checkpoint_every: 80000}
