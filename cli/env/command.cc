@@ -114,6 +114,28 @@ void List(bool json) {
                                ActionText(act), spec.max_episode_steps);
     }
   }
+  // The multi-agent tasks (envs/mpe/, `mnemo train --algo mappo`): one row each, with agent 0's
+  // observation and action spaces (the agents of these tasks share them) and the agent count.
+  for (const std::string& id : envs::MultiAgentIds()) {
+    const std::unique_ptr<envs::MultiAgentEnv> env = envs::MakeMultiAgent(id);
+    const Space& obs = env->observation_space(0);
+    const Space& act = env->action_space(0);
+    if (json) {
+      out.push_back({{"id", id},
+                     {"family", "mpe"},
+                     {"agents", env->num_agents()},
+                     {"obs_dim", obs.dim()},
+                     {"act_dim", act.dim()},
+                     {"discrete_actions", act.is_discrete() ? nlohmann::json(act.n()) : nullptr},
+                     {"state_dim", env->state_space().dim()},
+                     {"max_episode_steps", env->horizon()},
+                     {"reward_threshold", nullptr}});
+    } else {
+      std::cout << fmt::format("{:<28} {:<8} {:>7} {:>12} {:>9}  ({} agents; per agent)\n", id,
+                               "mpe", obs.dim(), ActionText(act), env->horizon(),
+                               env->num_agents());
+    }
+  }
   if (json) std::cout << out.dump(2) << "\n";
   if (unavailable > 0)
     Fail(fmt::format("mnemo env list: {} environment(s) cannot be made (listed above); the MuJoCo "

@@ -35,8 +35,16 @@ TEST(EnvCommand, ListNamesEveryTaskWithItsDimensions) {
   const ProcessResult run = Mnemo("env list --json");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const nlohmann::json list = nlohmann::json::parse(run.output);
-  bool hopper = false, lander = false;
+  bool hopper = false, lander = false, spread = false;
   for (const auto& e : list) {
+    if (e["id"] == "mpe/simple_spread") {  // listed, so that suites and scripts can find it
+      spread = true;
+      EXPECT_EQ(e["agents"], 3);
+      EXPECT_EQ(e["obs_dim"], 18);
+      EXPECT_EQ(e["discrete_actions"], 5);
+      EXPECT_EQ(e["state_dim"], 54);
+      EXPECT_EQ(e["max_episode_steps"], 25);
+    }
     if (e["id"] == "Hopper-v4") {
       hopper = true;
       EXPECT_EQ(e["obs_dim"], 11);
@@ -48,7 +56,7 @@ TEST(EnvCommand, ListNamesEveryTaskWithItsDimensions) {
       EXPECT_EQ(e["discrete_actions"], 4);
     }
   }
-  EXPECT_TRUE(hopper && lander);
+  EXPECT_TRUE(hopper && lander && spread);
   EXPECT_GE(list.size(), 17u);
 }
 
