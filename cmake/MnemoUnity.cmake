@@ -1,9 +1,9 @@
 # MNEMO_UNITY_BUILD (default OFF; ON in the presets `default` and `asan` of CMakePresets.json):
-# compile the test executables (except tests_agents*), tests_properties and the libraries
-# mnemo::reference, mnemo::theory and mnemo::envs as CMake unity builds — a handful of
-# translation units per target, each #including a batch of its .cc files, so that the heavy
-# headers (Eigen, nlohmann json, gtest, RapidCheck, MuJoCo) are parsed once per batch instead
-# of once per file. This roughly halves the CPU time of a clean CI build. OFF by default so that a
+# compile the test executables, tests_properties, the libraries mnemo::reference, mnemo::theory,
+# mnemo::envs, mnemo::agents, mnemo::experiments, the CLI's libraries and the `mnemo` executable as
+# CMake unity builds — a handful of translation units per target, each #including a batch of its
+# .cc files, so that the heavy headers (Eigen, nlohmann json, gtest, RapidCheck, MuJoCo) are parsed
+# once per batch instead of once per file. This roughly halves the CPU time of a clean CI build. OFF by default so that a
 # local incremental build stays fine-grained (one edited file recompiles one file).
 #
 # A unity batch is one translation unit: an anonymous-namespace helper, a file-scope
@@ -14,9 +14,11 @@
 # mnemo_unity(target [BATCH n]): at most n files per translation unit (default
 # MNEMO_UNITY_BATCH_SIZE, 8: measured in the README). The files are spread evenly over
 # ceil(files / n) batches, and over at least two when the target has two files or more, so that
-# both cores of the CI machine get work. Call it after the target's sources are all added. Never
-# for agents/ (gemm_kernels_avx2.cc / _avx512.cc have per-file -m flags and must stay separate).
-option(MNEMO_UNITY_BUILD "Unity (jumbo) builds of the test executables and the reference, theory and envs libraries" OFF)
+# both cores of the CI machine get work. Call it after the target's sources are all added. A file
+# that must stay alone gets SKIP_UNITY_BUILD_INCLUSION (agents/: the GEMM kernels, which define
+# their ISA attribute macros, and the training loops); CMake leaves out by itself the files with
+# their own COMPILE_OPTIONS or COMPILE_DEFINITIONS.
+option(MNEMO_UNITY_BUILD "Unity (jumbo) builds of the test executables, the libraries and the mnemo executable" OFF)
 set(MNEMO_UNITY_BATCH_SIZE 8 CACHE STRING "Default number of .cc files per unity translation unit")
 
 function(mnemo_unity target)
