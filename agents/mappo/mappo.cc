@@ -38,6 +38,7 @@ MappoNetOptions NetOptions(int in, int out, const MAPPOOptions& o) {
   n.output_dim = out;
   n.activation = o.activation;
   n.feature_norm = o.use_feature_normalization;
+  n.recurrent = o.recurrent;
   return n;
 }
 
@@ -90,10 +91,7 @@ MAPPOOptions MAPPOOptions::ConfigDefaults() {
 
 void MAPPOOptions::Validate(std::string_view field) const {
   const std::string f(field);
-  if (recurrent)
-    ThrowInvalid(f + ".recurrent",
-                 "the recurrent variant (rmappo: GRU actor and critic) is not yet implemented; "
-                 "use the MLP variant, recurrent: false (got true)");
+  RequireAtLeast(data_chunk_length, 1, f + ".data_chunk_length");
   RequireAtLeast(n_rollout_threads, 1, f + ".n_rollout_threads");
   RequireAtLeast(episode_length, 1, f + ".episode_length");
   RequireAtLeast(ppo_epoch, 1, f + ".ppo_epoch");
@@ -120,10 +118,15 @@ void MAPPOOptions::Validate(std::string_view field) const {
 
 // ---- the buffer --------------------------------------------------------------------------------
 
-MappoBuffer::MappoBuffer(
-    int episode_length, int num_envs, int num_agents, int obs_dim, int share_obs_dim)
+MappoBuffer::MappoBuffer(int episode_length,
+                         int num_envs,
+                         int num_agents,
+                         int obs_dim,
+                         int share_obs_dim,
+                         int hidden_dim)
     : t_(episode_length), e_(num_envs), n_(num_agents) {
-  MNEMO_CHECK(t_ >= 1 && e_ >= 1 && n_ >= 1 && obs_dim >= 1 && share_obs_dim >= 1);
+  MNEMO_CHECK(t_ >= 1 && e_ >= 1 && n_ >= 1 && obs_dim >= 1 && share_obs_dim >= 1 &&
+              hidden_dim >= 0);
   const Index step = Index{e_} * n_;
   const Index slots = (t_ + 1) * step, rollout = t_ * step;
   obs_.setZero(obs_dim, slots);
@@ -135,12 +138,18 @@ MappoBuffer::MappoBuffer(
   rewards_.setZero(1, rollout);
   returns_.setZero(1, rollout);
   advantages_.setZero(1, rollout);
+  actor_hidden_.setZero(hidden_dim, hidden_dim > 0 ? slots : 0);
+  critic_hidden_.setZero(hidden_dim, hidden_dim > 0 ? slots : 0);
 }
 
 void MappoBuffer::AfterUpdate() {
   obs(0) = obs(t_);
   share_obs(0) = share_obs(t_);
   masks(0) = masks(t_);
+  if (hidden_dim() > 0) {
+    actor_hidden(0) = actor_hidden(t_);
+    critic_hidden(0) = critic_hidden(t_);
+  }
 }
 
 // ---- the agent ---------------------------------------------------------------------------------
@@ -165,12 +174,24 @@ MAPPO::MAPPO(int obs_dim,
       critic_adam_(critic_.num_params(), options_.critic_optimizer),
       value_norm_(options_.value_norm) {
   batch_ = options_.batch_size(num_agents_);
-  if (batch_ % options_.num_mini_batch != 0)
+  if (options_.recurrent) {
+    // B7: chunks of L steps in (thread, agent, time) order; names mappo.data_chunk_length
+    layout_ = ChunkLayout{options_.n_rollout_threads, num_agents_, options_.episode_length,
+                          options_.data_chunk_length};
+    layout_.Validate("mappo");
+    if (options_.num_mini_batch > layout_.num_chunks())
+      ThrowInvalid("mappo.num_mini_batch",
+                   fmt::format("must be at most the number of chunks, episode_length × "
+                               "n_rollout_threads × agents / data_chunk_length = {} (got {})",
+                               layout_.num_chunks(), options_.num_mini_batch));
+    chunks_per_minibatch_ = static_cast<int>(ChunkMiniBatchSize(layout_, options_.num_mini_batch));
+    minibatch_ = chunks_per_minibatch_ * options_.data_chunk_length;
+  } else if (batch_ % options_.num_mini_batch != 0)
     ThrowInvalid(
         "mappo.num_mini_batch",
         fmt::format("must divide episode_length × n_rollout_threads × agents = {} (got {})", batch_,
                     options_.num_mini_batch));
-  minibatch_ = batch_ / options_.num_mini_batch;
+  if (!options_.recurrent) minibatch_ = batch_ / options_.num_mini_batch;
   // rMAPPOPolicy builds the actor, then the critic; hidden gain from the activation (§B2).
   const double gain = ActivationGain(options_.activation);
   actor_.InitOrthogonal(gain, options_.actor_output_gain, init_rng);
@@ -189,6 +210,29 @@ MAPPO::MAPPO(int obs_dim,
   anchor_grad_.setZero(num_actions_, m);
   const Index acting = Index{options_.n_rollout_threads} * num_agents_;
   act_log_softmax_.setZero(num_actions_, acting);
+  if (options_.recurrent) {
+    const int h = options_.hidden_size, k = chunks_per_minibatch_, l = options_.data_chunk_length;
+    mb_columns_.resize(static_cast<std::size_t>(m));
+    permutation_.resize(static_cast<std::size_t>(layout_.num_chunks()));
+    mb_masks_.setZero(l, k);
+    mb_actor_h0_.setZero(h, k);
+    mb_critic_h0_.setZero(h, k);
+    rollout_masks_.setZero(1, batch_);
+    // Both networks at every shape they will see (the GRU's workspaces grow per T·B and the
+    // Gemm's per shape): the chunks (L × K), the acting batch and the rollout (T = 1).
+    for (MappoNet* net : {&actor_, &critic_}) {
+      const auto run = [&](Index steps, Index rows) {
+        net->Forward(Eigen::MatrixXf::Zero(net->input_dim(), steps * rows),
+                     Eigen::MatrixXf::Zero(h, rows), Eigen::MatrixXf::Ones(steps, rows));
+        net->Backward(Eigen::MatrixXf::Zero(net->output_dim(), steps * rows));
+      };
+      run(l, k);
+      run(1, batch_);
+      run(1, acting);
+      net->grads().setZero();
+    }
+    return;
+  }
   // Both networks forward and backward at the mini-batch size (the largest), so that their
   // workspaces reach their final sizes here.
   for (MappoNet* net : {&actor_, &critic_}) {
@@ -200,7 +244,8 @@ MAPPO::MAPPO(int obs_dim,
 
 MappoBuffer MAPPO::MakeBuffer() const {
   return MappoBuffer(options_.episode_length, options_.n_rollout_threads, num_agents_, obs_dim_,
-                     options_.use_centralized_v ? critic_.input_dim() : obs_dim_);
+                     options_.use_centralized_v ? critic_.input_dim() : obs_dim_,
+                     options_.recurrent ? options_.hidden_size : 0);
 }
 
 void MAPPO::Act(const Eigen::Ref<const Eigen::MatrixXf>& obs,
@@ -231,6 +276,89 @@ void MAPPO::Values(const Eigen::Ref<const Eigen::MatrixXf>& critic_input,
   if (values.rows() != 1 || values.cols() != critic_input.cols())
     ThrowInvalid("mappo.values", "must be 1 × B for B critic inputs");
   values = critic_.Forward(critic_input);
+}
+
+namespace {
+
+void CheckRecurrentStep(bool recurrent,
+                        Index b,
+                        int h,
+                        const Eigen::Ref<const Eigen::MatrixXf>& hidden,
+                        const Eigen::Ref<const Eigen::MatrixXf>& masks,
+                        const Eigen::Ref<Eigen::MatrixXf>& next_hidden,
+                        const char* what) {
+  if (!recurrent)
+    ThrowInvalid(
+        "mappo.recurrent",
+        fmt::format("{} with hidden states needs the recurrent variant (got false)", what));
+  if (hidden.rows() != h || hidden.cols() != b || masks.rows() != 1 || masks.cols() != b ||
+      (next_hidden.cols() != 0 && (next_hidden.rows() != h || next_hidden.cols() != b)))
+    ThrowInvalid(std::string("mappo.") + what,
+                 fmt::format("hidden {}x{}, masks {}x{}, next_hidden {}x{}; expected {}x{}, 1x{}, "
+                             "{}x{} (or no columns)",
+                             hidden.rows(), hidden.cols(), masks.rows(), masks.cols(),
+                             next_hidden.rows(), next_hidden.cols(), h, b, b, h, b));
+}
+
+}  // namespace
+
+void MAPPO::Act(const Eigen::Ref<const Eigen::MatrixXf>& obs,
+                const Eigen::Ref<const Eigen::MatrixXf>& hidden,
+                const Eigen::Ref<const Eigen::MatrixXf>& masks,
+                Rng& rng,
+                Eigen::Ref<Eigen::MatrixXf> actions,
+                Eigen::Ref<Eigen::MatrixXf> log_probs,
+                Eigen::Ref<Eigen::MatrixXf> next_hidden) {
+  const Index b = obs.cols();
+  CheckRecurrentStep(options_.recurrent, b, options_.hidden_size, hidden, masks, next_hidden,
+                     "act");
+  if (actions.rows() != 1 || actions.cols() != b || log_probs.rows() != 1 || log_probs.cols() != b)
+    ThrowInvalid("mappo.act", "actions and log_probs must be 1 × B for B observations");
+  const nn::ConstMatrixMap logits = actor_.Forward(obs, hidden, masks);  // one GRU step
+  if (next_hidden.cols() != 0) next_hidden = actor_.final_state();
+  if (act_log_softmax_.cols() != b) act_log_softmax_.resize(num_actions_, b);
+  CategoricalLogSoftmax(logits, act_log_softmax_);
+  CategoricalSample(act_log_softmax_, rng, actions);  // inverse CDF, one uniform per column
+  CategoricalLogProb(act_log_softmax_, actions, log_probs, "mappo.actions");
+}
+
+void MAPPO::ActDeterministic(const Eigen::Ref<const Eigen::MatrixXf>& obs,
+                             const Eigen::Ref<const Eigen::MatrixXf>& hidden,
+                             const Eigen::Ref<const Eigen::MatrixXf>& masks,
+                             Eigen::Ref<Eigen::MatrixXf> actions,
+                             Eigen::Ref<Eigen::MatrixXf> next_hidden) {
+  CheckRecurrentStep(options_.recurrent, obs.cols(), options_.hidden_size, hidden, masks,
+                     next_hidden, "act_deterministic");
+  if (actions.rows() != 1 || actions.cols() != obs.cols())
+    ThrowInvalid("mappo.act_deterministic", "actions must be 1 × B for B observations");
+  const nn::ConstMatrixMap logits = actor_.Forward(obs, hidden, masks);
+  if (next_hidden.cols() != 0) next_hidden = actor_.final_state();
+  for (Index j = 0; j < obs.cols(); ++j)
+    actions(0, j) = static_cast<float>(CategoricalArgmax(logits.col(j)));
+}
+
+void MAPPO::Values(const Eigen::Ref<const Eigen::MatrixXf>& critic_input,
+                   const Eigen::Ref<const Eigen::MatrixXf>& hidden,
+                   const Eigen::Ref<const Eigen::MatrixXf>& masks,
+                   Eigen::Ref<Eigen::MatrixXf> values,
+                   Eigen::Ref<Eigen::MatrixXf> next_hidden) {
+  CheckRecurrentStep(options_.recurrent, critic_input.cols(), options_.hidden_size, hidden, masks,
+                     next_hidden, "values");
+  if (values.rows() != 1 || values.cols() != critic_input.cols())
+    ThrowInvalid("mappo.values", "must be 1 × B for B critic inputs");
+  values = critic_.Forward(critic_input, hidden, masks);
+  if (next_hidden.cols() != 0) next_hidden = critic_.final_state();
+}
+
+nn::ConstMatrixMap MAPPO::RolloutLogits(const MappoBuffer& buffer) {
+  if (!options_.recurrent) return actor_.Forward(buffer.rollout_obs());
+  const Index n = buffer.size();
+  MNEMO_CHECK(n == batch_ && buffer.hidden_dim() == options_.hidden_size);
+  rollout_masks_ = buffer.masks().leftCols(n);
+  // one GRU step from every stored state: T = 1, B = T·E·N
+  return actor_.Forward(buffer.rollout_obs(),
+                        nn::ConstMatrixMap(buffer.actor_hidden().data(), options_.hidden_size, n),
+                        rollout_masks_);
 }
 
 std::pair<double, double> MAPPO::ComputeReturnsAndAdvantages(MappoBuffer& buffer) const {
@@ -288,6 +416,33 @@ void MAPPO::Gather(const MappoBuffer& buffer, std::span<const int> indices) {
   }
 }
 
+void MAPPO::GatherChunks(const MappoBuffer& buffer, std::span<const int> chunks) {
+  MNEMO_CHECK(static_cast<int>(chunks.size()) == chunks_per_minibatch_);
+  const Eigen::MatrixXf& cin = options_.use_centralized_v ? buffer.share_obs() : buffer.obs();
+  GatherChunkSteps(layout_, chunks, buffer.obs(), mb_obs_, "mappo.buffer.obs");
+  GatherChunkSteps(layout_, chunks, cin, mb_cin_, "mappo.buffer.critic_input");
+  GatherChunkSteps(layout_, chunks, buffer.actions(), mb_actions_, "mappo.buffer.actions");
+  GatherChunkSteps(layout_, chunks, buffer.log_probs(), mb_old_logp_, "mappo.buffer.log_probs");
+  GatherChunkSteps(layout_, chunks, buffer.advantages(), mb_adv_, "mappo.buffer.advantages");
+  GatherChunkSteps(layout_, chunks, buffer.returns(), mb_returns_, "mappo.buffer.returns");
+  GatherChunkSteps(layout_, chunks, buffer.values(), mb_values_, "mappo.buffer.values");
+  GatherChunkMasks(layout_, chunks, buffer.masks(), mb_masks_, "mappo.buffer.masks");
+  GatherChunkInitialStates(layout_, chunks, buffer.actor_hidden(), mb_actor_h0_,
+                           "mappo.buffer.actor_hidden");
+  GatherChunkInitialStates(layout_, chunks, buffer.critic_hidden(), mb_critic_h0_,
+                           "mappo.buffer.critic_hidden");
+  const auto k = static_cast<Index>(chunks.size());
+  for (int s = 0; s < options_.data_chunk_length; ++s)
+    for (Index c = 0; c < k; ++c)
+      mb_columns_[static_cast<std::size_t>(s * k + c)] = static_cast<int>(
+          layout_.RolloutColumn(layout_.FlatStart(chunks[static_cast<std::size_t>(c)]) + s));
+}
+
+std::span<const int> MAPPO::SampleIndices(std::span<const int> indices) const {
+  if (!options_.recurrent) return indices;
+  return {mb_columns_.data(), mb_columns_.size()};
+}
+
 void MAPPO::ActorGradient(std::span<const int> indices,
                           PolicyAnchor* anchor,
                           int epoch,
@@ -296,7 +451,9 @@ void MAPPO::ActorGradient(std::span<const int> indices,
   const Index m = mb_obs_.cols();
   const int n = num_actions_;
   // log π_θ(a|o), H at the mini-batch (one forward pass of the shared actor)
-  const nn::ConstMatrixMap logits = actor_.Forward(mb_obs_);
+  const nn::ConstMatrixMap logits = options_.recurrent
+                                        ? actor_.Forward(mb_obs_, mb_actor_h0_, mb_masks_)
+                                        : actor_.Forward(mb_obs_);
   CategoricalLogSoftmax(logits, log_softmax_);
   CategoricalLogProb(log_softmax_, mb_actions_, new_logp_, "mappo.buffer.actions");
   CategoricalEntropy(log_softmax_, entropy_);
@@ -359,7 +516,9 @@ void MAPPO::ActorGradient(std::span<const int> indices,
 
 void MAPPO::CriticGradient(const Eigen::Ref<const Eigen::MatrixXf>& targets, MinibatchResult& r) {
   const Index m = mb_cin_.cols();
-  const nn::ConstMatrixMap value = critic_.Forward(mb_cin_);  // V_new (normalised units)
+  const nn::ConstMatrixMap value =  // V_new (normalised units)
+      options_.recurrent ? critic_.Forward(mb_cin_, mb_critic_h0_, mb_masks_)
+                         : critic_.Forward(mb_cin_);
   const auto eps = static_cast<float>(options_.clip_param);
   const auto delta = static_cast<float>(options_.huber_delta);
   const bool huber = options_.use_huber_loss;
@@ -400,13 +559,19 @@ MAPPO::MinibatchResult MAPPO::ComputeMinibatchGradients(
     PolicyAnchor* anchor,
     int epoch,
     int minibatch) {
-  if (static_cast<Index>(indices.size()) != minibatch_ || targets.cols() != minibatch_ ||
+  const int want = options_.recurrent ? chunks_per_minibatch_ : minibatch_;
+  if (static_cast<int>(indices.size()) != want || targets.cols() != minibatch_ ||
       targets.rows() != 1)
     ThrowInvalid("mappo.minibatch",
-                 fmt::format("needs {} indices and 1 × {} targets", minibatch_, minibatch_));
+                 fmt::format("needs {} {} and 1 × {} targets (got {} and {}×{})", want,
+                             options_.recurrent ? "chunks" : "indices", minibatch_, indices.size(),
+                             targets.rows(), targets.cols()));
   MinibatchResult r;
-  Gather(buffer, indices);
-  ActorGradient(indices, anchor, epoch, minibatch, r);
+  if (options_.recurrent)
+    GatherChunks(buffer, indices);
+  else
+    Gather(buffer, indices);
+  ActorGradient(SampleIndices(indices), anchor, epoch, minibatch, r);
   CriticGradient(targets, r);
   return r;
 }
@@ -417,9 +582,12 @@ MAPPO::MinibatchResult MAPPO::MinibatchStep(const MappoBuffer& buffer,
                                             int epoch,
                                             int minibatch) {
   MinibatchResult r;
-  Gather(buffer, indices);
+  if (options_.recurrent)
+    GatherChunks(buffer, indices);
+  else
+    Gather(buffer, indices);
   // 1. the actor: gradient, clip, Adam step
-  ActorGradient(indices, anchor, epoch, minibatch, r);
+  ActorGradient(SampleIndices(indices), anchor, epoch, minibatch, r);
   r.actor_grad_norm = ClipNorm(actor_, options_.max_grad_norm);
   actor_adam_.Step(actor_.params(), actor_.grads());
   // 2. ValueNorm.update(returns), then y = normalise(ret)
@@ -452,15 +620,27 @@ MappoUpdateStats MAPPO::Update(MappoBuffer& buffer, Rng& rng, PolicyAnchor* anch
   std::tie(s.advantage_mean, s.advantage_std) = ComputeReturnsAndAdvantages(buffer);
   s.update = ++num_updates_;
   const std::int64_t vn_before = value_norm_.updates();
+  if (options_.recurrent && buffer.hidden_dim() != options_.hidden_size)
+    ThrowInvalid("mappo.buffer",
+                 fmt::format("has hidden states of {} rows, the recurrent agent needs {}",
+                             buffer.hidden_dim(), options_.hidden_size));
+  // what one mini-batch takes from the permutation: M rows, or K chunks (recurrent)
+  const int per_minibatch = options_.recurrent ? chunks_per_minibatch_ : minibatch_;
   for (int epoch = 0; epoch < options_.ppo_epoch; ++epoch) {
-    // a fresh permutation of the T·E·N rows (Fisher–Yates)
-    for (int i = 0; i < batch_; ++i) permutation_[static_cast<std::size_t>(i)] = i;
-    for (int i = batch_ - 1; i > 0; --i)
-      std::swap(permutation_[static_cast<std::size_t>(i)],
-                permutation_[rng.Below(static_cast<std::uint64_t>(i) + 1)]);
+    if (options_.recurrent) {
+      // a fresh permutation of the chunks (B7)
+      ShuffleChunks(layout_, options_.num_mini_batch, rng, permutation_);
+    } else {
+      // a fresh permutation of the T·E·N rows (Fisher–Yates)
+      for (int i = 0; i < batch_; ++i) permutation_[static_cast<std::size_t>(i)] = i;
+      for (int i = batch_ - 1; i > 0; --i)
+        std::swap(permutation_[static_cast<std::size_t>(i)],
+                  permutation_[rng.Below(static_cast<std::uint64_t>(i) + 1)]);
+    }
     for (int k = 0; k < options_.num_mini_batch; ++k) {
-      const std::span<const int> idx(permutation_.data() + static_cast<std::size_t>(k) * minibatch_,
-                                     static_cast<std::size_t>(minibatch_));
+      const std::span<const int> idx(
+          permutation_.data() + static_cast<std::size_t>(k) * per_minibatch,
+          static_cast<std::size_t>(per_minibatch));
       const MinibatchResult r = MinibatchStep(buffer, idx, anchor, epoch, k);
       s.policy_loss += r.policy_loss;
       s.value_loss += r.value_loss;

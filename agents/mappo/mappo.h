@@ -1,4 +1,5 @@
-// MAPPO, the MLP variant (`mappo`), as the authors' code runs it on MPE Spread
+// MAPPO, the MLP variant (`mappo`) and the recurrent one (`rmappo`: "Recurrent" below), as the
+// authors' code runs it on MPE Spread
 // (marlbenchmark/on-policy @ de66d7a; specs/mpe-mappo.md Part B): PPO with one actor shared by the
 // N agents (parameter sharing, no agent id) on each agent's own observation and one centralised
 // critic on the team's state share_obs = [o_0, …, o_{N−1}] (IPPO: the agent's own observation),
@@ -32,6 +33,21 @@
 //   ValueNorm updates (Spread: 10 each, §B12). Gradients at ties of min / max go half to each side
 //   and clip passes its gradient on the closed interval, as torch's autograd.
 //
+// Recurrent (options.recurrent, rmappo; §B2, §B3, §B7): the buffer also stores, per slot
+// t = 0 … T, the actor's and the critic's GRU state BEFORE step t (actor_hidden(t),
+// critic_hidden(t), H × E·N, the raw state, not yet multiplied by mask[t]). The rollout acts with
+// T = 1 steps from (hidden(t), mask[t]) and writes the new state into slot t + 1; where an episode
+// ended on step t the trainer zeroes slot t + 1's columns (and mask[t+1] = 0 resets it again).
+// AfterUpdate copies slot T to slot 0, the hidden states too. The update cuts the rollout into
+// chunks of L = data_chunk_length steps in (thread, agent, time) order (chunks.h): per epoch a
+// fresh permutation of the E·N·T / L chunks split into num_mini_batch groups of K; each chunk's
+// actor and critic run L GRU steps from the hidden state stored at the chunk's first step, with
+// the stored masks; the losses are those above, means over the K·L samples, with BPTT through the
+// L steps (not into the stored initial states). With an anchor (Mnemo-π), its indices are the
+// rollout columns of the K·L samples (chunk-major, column s·K + k = step s of chunk k), so the
+// anchor reads its per-rollout quantities at the very samples; RolloutLogits gives it the old
+// policy's logits at every stored (obs, hidden, mask).
+//
 // Allocation: the constructor sizes every workspace for the mini-batch and the acting batch E·N
 // and runs both networks once at each; Update, Act and Values do not allocate afterwards (with an
 // anchor that does not allocate). Randomness: only from the Rng the caller passes (one uniform per
@@ -46,6 +62,7 @@
 #include <utility>
 #include <vector>
 
+#include "agents/mappo/chunks.h"
 #include "agents/mappo/networks.h"
 #include "agents/mappo/value_norm.h"
 #include "agents/nn/adam.h"
@@ -85,14 +102,18 @@ struct MAPPOOptions {
   double actor_output_gain = 0.01;
   double critic_output_gain = 1.0;
   bool use_centralized_v = true;  // the critic on share_obs; false: on the agent's obs (IPPO)
-  // The recurrent variant (rmappo: GRU after the base, chunks of data_chunk_length) is not built
-  // yet: true is refused by Validate ("mappo.recurrent: not yet implemented").
+  // The recurrent variant (B1 `rmappo`, the Spread script's default): GRU actor and critic
+  // (networks.h), hidden states carried through the rollout, mini-batches of chunks of
+  // data_chunk_length steps (chunks.h, B7; see "Recurrent" at the top). Off by default here:
+  // Spread() is the MLP variant (`mappo`); the `rmappo` preset (presets/mappo.yaml) turns it on.
   bool recurrent = false;
+  int data_chunk_length = 10;  // L >= 1, divides T·E·N (checked by MAPPO's constructor)
 
   // The authors' Spread script train_mpe_spread.sh at OP HEAD, MLP variant (B1 `mappo`): the
   // member defaults above. Deviations recorded (B11 choices): Tanh (the script's flags), MLP
-  // instead of the script's default rmappo, ValueNorm (HEAD, not Pop-Art); Huber as the spec's
-  // h(e) (symmetric; the code's huber_loss masks e < −δ, a case normalised targets do not reach).
+  // instead of the script's default rmappo (recurrent = true: the `rmappo` preset), ValueNorm
+  // (HEAD, not Pop-Art); Huber as the spec's h(e) (symmetric; the code's huber_loss masks e < −δ, a
+  // case normalised targets do not reach).
   static MAPPOOptions Spread();
   // onpolicy/config.py's own defaults (no script flags): 32 threads × 200 steps, ppo_epoch 15,
   // lr 5e-4 for both, ReLU (use_ReLU's default); the rest as Spread().
@@ -107,7 +128,13 @@ struct MAPPOOptions {
 // The rollout (see the top): column-major matrices, one column per (t, e, i).
 class MappoBuffer {
  public:
-  MappoBuffer(int episode_length, int num_envs, int num_agents, int obs_dim, int share_obs_dim);
+  // hidden_dim > 0 adds the recurrent variant's hidden-state arrays (zero at the start).
+  MappoBuffer(int episode_length,
+              int num_envs,
+              int num_agents,
+              int obs_dim,
+              int share_obs_dim,
+              int hidden_dim = 0);
   int num_steps() const { return t_; }
   int num_envs() const { return e_; }
   int num_agents() const { return n_; }
@@ -122,6 +149,12 @@ class MappoBuffer {
   nn::MatrixMap actions(int t) { return Slot(actions_, t); }
   nn::MatrixMap log_probs(int t) { return Slot(log_probs_, t); }
   nn::MatrixMap rewards(int t) { return Slot(rewards_, t); }
+  // Recurrent only (hidden_dim > 0): the GRU states before step t, H × E·N (see MAPPO's top).
+  nn::MatrixMap actor_hidden(int t) { return Slot(actor_hidden_, t); }
+  nn::MatrixMap critic_hidden(int t) { return Slot(critic_hidden_, t); }
+  const Eigen::MatrixXf& actor_hidden() const { return actor_hidden_; }
+  const Eigen::MatrixXf& critic_hidden() const { return critic_hidden_; }
+  int hidden_dim() const { return static_cast<int>(actor_hidden_.rows()); }
   // Whole arrays ((T + 1)·E·N or T·E·N columns).
   const Eigen::MatrixXf& obs() const { return obs_; }
   const Eigen::MatrixXf& share_obs() const { return share_obs_; }
@@ -137,7 +170,8 @@ class MappoBuffer {
   // The first T·E·N columns of obs (the rollout's observations; Mnemo-π's states).
   nn::ConstMatrixMap rollout_obs() const { return {obs_.data(), obs_.rows(), size()}; }
 
-  // After the update (§B3): slot T of obs, share_obs and masks is copied to slot 0.
+  // After the update (§B3): slot T of obs, share_obs and masks (and the hidden states) is copied
+  // to slot 0.
   void AfterUpdate();
 
  private:
@@ -147,7 +181,7 @@ class MappoBuffer {
   }
   int t_, e_, n_;
   Eigen::MatrixXf obs_, share_obs_, values_, masks_, actions_, log_probs_, rewards_, returns_,
-      advantages_;
+      advantages_, actor_hidden_, critic_hidden_;
 };
 
 struct MappoUpdateStats {
@@ -169,8 +203,9 @@ class MAPPO {
  public:
   // obs_dim: an agent's observation; share_obs_dim: the centralised state (read when
   // use_centralized_v); num_actions >= 2 (Discrete); num_agents >= 1. Validates (InvalidArgument
-  // "mappo.<field>", e.g. a num_mini_batch that does not divide T·E·N) and initialises from
-  // init_rng: the actor's layers, then the critic's (rMAPPOPolicy's construction order).
+  // "mappo.<field>", e.g. a num_mini_batch that does not divide T·E·N; recurrent: a
+  // data_chunk_length that does not divide T·E·N, more mini-batches than chunks) and initialises
+  // from init_rng: the actor's layers, then the critic's (rMAPPOPolicy's construction order).
   MAPPO(int obs_dim,
         int share_obs_dim,
         int num_actions,
@@ -202,13 +237,45 @@ class MAPPO {
            Rng& rng,
            Eigen::Ref<Eigen::MatrixXf> actions,
            Eigen::Ref<Eigen::MatrixXf> log_probs);
+  // Recurrent: the same from the GRU states `hidden` (H × B, before the masks) and `masks`
+  // (1 × B, 0 at an episode's first step); the new states into next_hidden (H × B; not written
+  // when it has 0 columns; may be `hidden` itself). InvalidArgument "mappo.recurrent" for the
+  // wrong variant.
+  void Act(const Eigen::Ref<const Eigen::MatrixXf>& obs,
+           const Eigen::Ref<const Eigen::MatrixXf>& hidden,
+           const Eigen::Ref<const Eigen::MatrixXf>& masks,
+           Rng& rng,
+           Eigen::Ref<Eigen::MatrixXf> actions,
+           Eigen::Ref<Eigen::MatrixXf> log_probs,
+           Eigen::Ref<Eigen::MatrixXf> next_hidden);
+  void ActDeterministic(const Eigen::Ref<const Eigen::MatrixXf>& obs,
+                        const Eigen::Ref<const Eigen::MatrixXf>& hidden,
+                        const Eigen::Ref<const Eigen::MatrixXf>& masks,
+                        Eigen::Ref<Eigen::MatrixXf> actions,
+                        Eigen::Ref<Eigen::MatrixXf> next_hidden);
+  void Values(const Eigen::Ref<const Eigen::MatrixXf>& critic_input,
+              const Eigen::Ref<const Eigen::MatrixXf>& hidden,
+              const Eigen::Ref<const Eigen::MatrixXf>& masks,
+              Eigen::Ref<Eigen::MatrixXf> values,
+              Eigen::Ref<Eigen::MatrixXf> next_hidden);
+  // The old policy's logits at every rollout sample (num_actions × T·E·N, time-major): the MLP
+  // at rollout_obs(); recurrent, one GRU step from each stored (hidden(t), mask[t]). Valid until
+  // the actor's next forward pass.
+  nn::ConstMatrixMap RolloutLogits(const MappoBuffer& buffer);
+  bool recurrent() const { return options_.recurrent; }
+  int hidden_size() const { return options_.hidden_size; }
+  // Recurrent: the chunk layout (E·N·T / L chunks) and the chunks per mini-batch K.
+  const ChunkLayout& chunk_layout() const { return layout_; }
+  int chunks_per_minibatch() const { return chunks_per_minibatch_; }
+
   // The argmax actions (1 × B), the first maximal logit (evaluation).
   void ActDeterministic(const Eigen::Ref<const Eigen::MatrixXf>& obs,
                         Eigen::Ref<Eigen::MatrixXf> actions);
   // The critic's values (normalised units, 1 × B) for critic inputs (critic_input_dim × B).
   void Values(const Eigen::Ref<const Eigen::MatrixXf>& critic_input,
               Eigen::Ref<Eigen::MatrixXf> values);
-  // The actor's logits at obs (num_actions × B), valid until the actor's next forward pass.
+  // The actor's logits at obs (num_actions × B), valid until the actor's next forward pass. MLP
+  // variant only (recurrent: RolloutLogits, or actor().Forward(x, h0, masks)).
   nn::ConstMatrixMap Logits(const Eigen::Ref<const Eigen::MatrixXf>& obs) {
     return actor_.Forward(obs);
   }
@@ -230,7 +297,8 @@ class MAPPO {
     double policy_loss = 0.0, value_loss = 0.0, entropy = 0.0, ratio = 0.0, penalty = 0.0;
     double actor_grad_norm = 0.0, critic_grad_norm = 0.0, clipfrac = 0.0;
   };
-  // The losses and gradients of one mini-batch (flat buffer indices, advantages computed) into
+  // The losses and gradients of one mini-batch (flat buffer indices, or recurrent: the K chunk
+  // indices, targets then 1 × K·L in chunk-major order; advantages computed) into
   // actor().grads() and critic().grads(), overwritten, WITHOUT the ValueNorm update: `y` holds
   // the normalised targets (1 × indices.size()) the caller formed. No clipping, no steps.
   // Update's inner step, exposed for the gradient tests.
@@ -249,6 +317,11 @@ class MAPPO {
 
  private:
   void Gather(const MappoBuffer& buffer, std::span<const int> indices);
+  // Recurrent: the chunk-major samples of `chunks`, their initial states, masks and the rollout
+  // columns (into mb_columns_).
+  void GatherChunks(const MappoBuffer& buffer, std::span<const int> chunks);
+  // The mini-batch step's samples (what the anchor's indices are).
+  std::span<const int> SampleIndices(std::span<const int> indices) const;
   // The actor's part of a mini-batch (gathered) into actor().grads(); the losses into `r`.
   void ActorGradient(std::span<const int> indices,
                      PolicyAnchor* anchor,
@@ -271,6 +344,11 @@ class MAPPO {
   ValueNorm value_norm_;
   std::int64_t num_updates_ = 0;
   std::vector<int> permutation_;
+  ChunkLayout layout_;            // recurrent only
+  int chunks_per_minibatch_ = 0;  // K (recurrent)
+  std::vector<int> mb_columns_;   // recurrent: the rollout columns of the K·L samples
+  Eigen::MatrixXf mb_masks_, mb_actor_h0_, mb_critic_h0_;  // L × K, H × K, H × K
+  Eigen::MatrixXf rollout_masks_;                          // 1 × T·E·N (RolloutLogits)
   // Mini-batch workspaces (M columns).
   Eigen::MatrixXf mb_obs_, mb_cin_, mb_actions_, mb_old_logp_, mb_adv_, mb_returns_, mb_values_,
       mb_targets_;

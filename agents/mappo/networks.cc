@@ -19,7 +19,7 @@ namespace mnemo::agents {
 namespace {
 
 constexpr char kMappoNetworksMagic[] = "MNEMO-MN";
-constexpr std::uint32_t kMappoNetworksVersion = 1;
+constexpr std::uint32_t kMappoNetworksVersion = 2;  // v2: the recurrent flag
 
 using Eigen::Index;
 
@@ -72,6 +72,15 @@ MappoNet::MappoNet(MappoNetOptions options) : options_((options.Validate(), std:
     n += b.out;
     blocks_.push_back(b);
   }
+  if (options_.recurrent) {
+    gru_net_.emplace(nn::GruOptions{h, h});  // rnn.rnn: GRU(h → h)
+    gru_ = n;
+    n += gru_net_->num_params();
+    rn_gamma_ = n;  // rnn.norm
+    rn_beta_ = n + h;
+    n += 2 * h;
+    no_dh_.resize(h, 0);
+  }
   head_w_ = n;
   n += Index{options_.output_dim} * h;
   head_b_ = n;
@@ -81,6 +90,7 @@ MappoNet::MappoNet(MappoNetOptions options) : options_((options.Validate(), std:
   // LayerNorms start at γ = 1, β = 0 even before InitOrthogonal.
   if (options_.feature_norm) params_.segment(fn_gamma_, in).setOnes();
   for (const Block& b : blocks_) params_.segment(b.gamma, b.out).setOnes();
+  if (options_.recurrent) params_.segment(rn_gamma_, h).setOnes();
   act_.resize(blocks_.size());
   hat_.resize(blocks_.size());
   r_.resize(blocks_.size());
@@ -98,6 +108,12 @@ void MappoNet::InitOrthogonal(double hidden_gain, double output_gain, Rng& rng) 
     params_.segment(b.b, b.out).setZero();                      // bias 0
     nn::LayerNormInit(params_.segment(b.gamma, b.out), params_.segment(b.beta, b.out));
   }
+  if (options_.recurrent) {  // rnn.rnn (weight_ih, then weight_hh; biases 0), rnn.norm
+    nn::InitGruOrthogonal(*gru_net_, rng);
+    params_.segment(gru_, gru_net_->num_params()) = gru_net_->params();
+    const int h = options_.hidden_size;
+    nn::LayerNormInit(params_.segment(rn_gamma_, h), params_.segment(rn_beta_, h));
+  }
   nn::InitOrthogonal(P(head_w_, options_.output_dim, options_.hidden_size), output_gain, rng);
   params_.segment(head_b_, options_.output_dim).setZero();
 }
@@ -114,6 +130,11 @@ void MappoNet::EnsureCapacity(Index batch) {
     r_[l].resize(batch);
     y_[l].resize(Index{h} * batch);
   }
+  if (options_.recurrent) {
+    rn_hat_.resize(Index{h} * batch);
+    rn_r_.resize(batch);
+    rn_y_.resize(Index{h} * batch);
+  }
   out_.resize(Index{options_.output_dim} * batch);
   delta_.resize(Index{std::max(h, in)} * batch);
   delta2_.resize(Index{std::max(h, in)} * batch);
@@ -121,11 +142,8 @@ void MappoNet::EnsureCapacity(Index batch) {
   capacity_ = batch;
 }
 
-nn::ConstMatrixMap MappoNet::Forward(const Eigen::Ref<const Eigen::MatrixXf>& x) {
+void MappoNet::ForwardBase(const Eigen::Ref<const Eigen::MatrixXf>& x) {
   const int in = options_.input_dim, h = options_.hidden_size;
-  if (x.rows() != in || x.cols() < 1)
-    ThrowInvalid("mappo.network.input",
-                 fmt::format("shape {}x{}, expected {}xB, B >= 1", x.rows(), x.cols(), in));
   const Index b = x.cols();
   EnsureCapacity(b);
   batch_ = b;
@@ -148,11 +166,58 @@ nn::ConstMatrixMap MappoNet::Forward(const Eigen::Ref<const Eigen::MatrixXf>& x)
                          nn::kLayerNormEps, View(hat_[l], h, b), r_[l].head(b),
                          View(y_[l], h, b));  // LayerNorm(act(z))
   }
-  nn::MatrixMap y = View(out_, options_.output_dim, b);
+}
+
+nn::ConstMatrixMap MappoNet::ForwardHead(const float* top) {
+  const int h = options_.hidden_size;
+  nn::MatrixMap y = View(out_, options_.output_dim, batch_);
   nn::LinearForward(P(head_w_, options_.output_dim, h),
                     params_.segment(head_b_, options_.output_dim),
-                    nn::ConstMatrixMap(y_.back().data(), h, b), y, gemm_);  // head
+                    nn::ConstMatrixMap(top, h, batch_), y, gemm_);  // head
   return output();
+}
+
+nn::ConstMatrixMap MappoNet::Forward(const Eigen::Ref<const Eigen::MatrixXf>& x) {
+  const int in = options_.input_dim;
+  if (options_.recurrent)
+    ThrowInvalid("mappo.network.recurrent",
+                 "a recurrent network needs hidden states and masks: Forward(x, h0, masks)");
+  if (x.rows() != in || x.cols() < 1)
+    ThrowInvalid("mappo.network.input",
+                 fmt::format("shape {}x{}, expected {}xB, B >= 1", x.rows(), x.cols(), in));
+  ForwardBase(x);
+  return ForwardHead(y_.back().data());
+}
+
+nn::ConstMatrixMap MappoNet::Forward(const Eigen::Ref<const Eigen::MatrixXf>& x,
+                                     const Eigen::Ref<const Eigen::MatrixXf>& h0,
+                                     const Eigen::Ref<const Eigen::MatrixXf>& masks) {
+  const int in = options_.input_dim, h = options_.hidden_size;
+  if (!options_.recurrent)
+    ThrowInvalid("mappo.network.recurrent",
+                 "an MLP network takes no hidden states: Forward(x) (got Forward(x, h0, masks))");
+  const Index rows = h0.cols();
+  if (x.rows() != in || rows < 1 || h0.rows() != h || x.cols() < rows || x.cols() % rows != 0 ||
+      masks.rows() != x.cols() / rows || masks.cols() != rows)
+    ThrowInvalid(
+        "mappo.network.input",
+        fmt::format("x {}x{}, h0 {}x{}, masks {}x{}; expected x {}x(T·B), h0 {}xB, "
+                    "masks TxB, B >= 1",
+                    x.rows(), x.cols(), h0.rows(), h0.cols(), masks.rows(), masks.cols(), in, h));
+  ForwardBase(x);
+  const Index b = batch_;
+  gru_net_->params() = params_.segment(gru_, gru_net_->num_params());  // the copy (see the top)
+  const nn::ConstMatrixMap g =
+      gru_net_->Forward(nn::ConstMatrixMap(y_.back().data(), h, b), h0, masks);
+  nn::LayerNormForward(g, params_.segment(rn_gamma_, h), params_.segment(rn_beta_, h),
+                       nn::kLayerNormEps, View(rn_hat_, h, b), rn_r_.head(b),
+                       View(rn_y_, h, b));  // rnn.norm on the output features
+  return ForwardHead(rn_y_.data());
+}
+
+nn::ConstMatrixMap MappoNet::final_state() const {
+  MNEMO_CHECK(options_.recurrent);
+  return gru_net_->final_state();
 }
 
 void MappoNet::Backward(const Eigen::Ref<const Eigen::MatrixXf>& dy) {
@@ -161,12 +226,21 @@ void MappoNet::Backward(const Eigen::Ref<const Eigen::MatrixXf>& dy) {
   MNEMO_CHECK(b >= 1 && dy.rows() == out && dy.cols() == b);
   const auto ones = ones_.head(b);
   // head: dW = δ yᵀ, db = δ 1, dy_L = Wᵀ δ
-  nn::ConstMatrixMap top(y_.back().data(), h, b);
+  nn::ConstMatrixMap top(options_.recurrent ? rn_y_.data() : y_.back().data(), h, b);
   nn::LinearParamGrad(dy, top, ones, false, G(head_w_, out, h), grads_.segment(head_b_, out),
                       gemm_);
   float* g_data = delta_.data();  // dL/d(block output), then dL/dz, of the current block
   float* spare = delta2_.data();
   nn::LinearInputGrad(P(head_w_, out, h), dy, nn::MatrixMap(g_data, h, b), gemm_);
+  if (options_.recurrent) {
+    // rnn.norm (g ← dL/d GRU output, in place), then BPTT (dL/d base output = its input grad)
+    nn::MatrixMap g(g_data, h, b);
+    nn::LayerNormBackward(g, View(rn_hat_, h, b), rn_r_.head(b), params_.segment(rn_gamma_, h),
+                          false, grads_.segment(rn_gamma_, h), grads_.segment(rn_beta_, h), g);
+    gru_net_->Backward(g, no_dh_, nn::ParamGrad::kOverwrite, true);
+    grads_.segment(gru_, gru_net_->num_params()) = gru_net_->grads();
+    g = gru_net_->input_grad();
+  }
   for (std::size_t li = blocks_.size(); li-- > 0;) {
     const Block& k = blocks_[li];
     nn::MatrixMap g(g_data, h, b);
@@ -200,6 +274,7 @@ void MappoNet::Save(std::ostream& out) const {
   w.U32(static_cast<std::uint32_t>(options_.output_dim));
   w.U32(static_cast<std::uint32_t>(options_.activation));
   w.U32(options_.feature_norm ? 1u : 0u);
+  w.U32(options_.recurrent ? 1u : 0u);
   w.U64(static_cast<std::uint64_t>(params_.size()));
   w.F32s(params_.data(), static_cast<std::size_t>(params_.size()));
 }
@@ -217,6 +292,7 @@ void MappoNet::Load(std::istream& in) {
   r.ExpectU32(static_cast<std::uint32_t>(options_.activation), "mappo.network.activation",
               "network");
   r.ExpectU32(options_.feature_norm ? 1u : 0u, "mappo.network.feature_norm", "network");
+  r.ExpectU32(options_.recurrent ? 1u : 0u, "mappo.network.recurrent", "network");
   r.ExpectU64(static_cast<std::uint64_t>(params_.size()), "mappo.network.num_params", "network");
   Eigen::VectorXf p(params_.size());
   r.F32s(p.data(), static_cast<std::size_t>(p.size()), "mappo.network.params");

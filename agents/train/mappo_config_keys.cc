@@ -49,6 +49,7 @@ std::vector<ConfigKey> MappoConfigKeys() {
                 },
                 [](const TrainConfig& c) { return V::FormatString(c.mappo_preset); }},
       MNEMO_MAPPO_BOOL_KEY("mappo.recurrent", recurrent),
+      MNEMO_MAPPO_INT_KEY("mappo.data_chunk_length", data_chunk_length),
       MNEMO_MAPPO_INT_KEY("mappo.n_rollout_threads", n_rollout_threads),
       MNEMO_MAPPO_INT_KEY("mappo.episode_length", episode_length),
       MNEMO_MAPPO_INT_KEY("mappo.ppo_epoch", ppo_epoch),

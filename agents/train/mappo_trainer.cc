@@ -158,15 +158,25 @@ EvaluationResult EvaluateMappo(MAPPO& mappo,
                                std::uint64_t first_seed) {
   const int n = env.num_agents();
   Eigen::MatrixXf obs(mappo.obs_dim(), n), act(1, n);
+  // recurrent: the actor's GRU state per agent, zero (and masked) at each episode's first step
+  const int h = mappo.recurrent() ? mappo.hidden_size() : 0;
+  Eigen::MatrixXf hidden(h, n), masks(1, n);
   std::vector<Eigen::VectorXd> actions(static_cast<std::size_t>(n), Eigen::VectorXd::Zero(1));
   EvaluationResult result;
   for (int ep = 0; ep < episodes; ++ep) {
     std::vector<Eigen::VectorXd> o = env.Reset(first_seed + static_cast<std::uint64_t>(ep));
     double ret = 0.0;
     std::int64_t length = 0;
+    hidden.setZero();
+    masks.setZero();
     for (;;) {
       for (int i = 0; i < n; ++i) obs.col(i) = o[static_cast<std::size_t>(i)].cast<float>();
-      mappo.ActDeterministic(obs, act);
+      if (mappo.recurrent()) {
+        mappo.ActDeterministic(obs, hidden, masks, act, hidden);
+        masks.setOnes();
+      } else {
+        mappo.ActDeterministic(obs, act);
+      }
       for (int i = 0; i < n; ++i) actions[static_cast<std::size_t>(i)][0] = act(0, i);
       envs::MultiAgentStepResult r = env.Step(actions);
       ret += r.rewards.mean();
@@ -192,11 +202,20 @@ std::string ProgressHeader(bool mnemo) {
   return h;
 }
 
-// Slot 0 of obs, share_obs and masks, as float bits.
+// Slot 0 of obs, share_obs and masks (recurrent: and the actor's and critic's hidden states in
+// flight), as float bits.
+std::vector<nn::MatrixMap> SlotZero(MappoBuffer& buf) {
+  std::vector<nn::MatrixMap> slots = {buf.obs(0), buf.share_obs(0), buf.masks(0)};
+  if (buf.hidden_dim() > 0) {
+    slots.push_back(buf.actor_hidden(0));
+    slots.push_back(buf.critic_hidden(0));
+  }
+  return slots;
+}
 std::string EncodeSlotZero(MappoBuffer& buf) {
   std::ostringstream out(std::ios::binary);
   nn::BinaryWriter w(out);
-  for (const nn::MatrixMap& m : {buf.obs(0), buf.share_obs(0), buf.masks(0)}) {
+  for (const nn::MatrixMap& m : SlotZero(buf)) {
     w.U64(static_cast<std::uint64_t>(m.size()));
     w.F32s(m.data(), static_cast<std::size_t>(m.size()));
   }
@@ -205,7 +224,7 @@ std::string EncodeSlotZero(MappoBuffer& buf) {
 void DecodeSlotZero(const std::string& bytes, MappoBuffer& buf) {
   std::istringstream in(bytes, std::ios::binary);
   nn::BinaryReader r(in);
-  for (nn::MatrixMap m : {buf.obs(0), buf.share_obs(0), buf.masks(0)}) {
+  for (nn::MatrixMap m : SlotZero(buf)) {
     r.ExpectU64(static_cast<std::uint64_t>(m.size()), "checkpoint buffer.slot0", "run");
     r.F32s(m.data(), static_cast<std::size_t>(m.size()), "checkpoint buffer.slot0");
   }
@@ -253,6 +272,7 @@ TrainSummary RunMappoTraining(const TrainConfig& config, const TrainRunOptions& 
     mnemo = std::make_unique<MnemoPi>(PolicyKind::kCategorical, task.obs_dim, task.num_actions,
                                       config.mnemo_pi);
   const Eigen::VectorXf no_log_std;  // categorical: no ℓ
+  Eigen::MatrixXf no_next_hidden(mappo.recurrent() ? mappo.hidden_size() : 0, 0);
 
   CheckpointDirectory checkpoints(run.out_dir);
   LoopState state;
@@ -381,9 +401,17 @@ TrainSummary RunMappoTraining(const TrainConfig& config, const TrainRunOptions& 
     double iter_return = 0.0;
 
     for (int t = 0; t < num_steps; ++t) {
-      // every agent's action from its own observation; the critic on share_obs (§B3)
-      mappo.Act(buf.obs(t), action_rng, buf.actions(t), buf.log_probs(t));
-      mappo.Values(mappo.CriticInput(buf, t), buf.values(t));
+      // every agent's action from its own observation; the critic on share_obs (§B3);
+      // recurrent: from the stored states × mask[t], the new states into slot t + 1
+      if (mappo.recurrent()) {
+        mappo.Act(buf.obs(t), buf.actor_hidden(t), buf.masks(t), action_rng, buf.actions(t),
+                  buf.log_probs(t), buf.actor_hidden(t + 1));
+        mappo.Values(mappo.CriticInput(buf, t), buf.critic_hidden(t), buf.masks(t), buf.values(t),
+                     buf.critic_hidden(t + 1));
+      } else {
+        mappo.Act(buf.obs(t), action_rng, buf.actions(t), buf.log_probs(t));
+        mappo.Values(mappo.CriticInput(buf, t), buf.values(t));
+      }
       const auto acts = buf.actions(t);
       for (int e = 0; e < num_envs; ++e)
         for (int i = 0; i < n; ++i)
@@ -411,7 +439,11 @@ TrainSummary RunMappoTraining(const TrainConfig& config, const TrainRunOptions& 
           WriteCopy(buf, t + 1, e, obs, r.states.row(e).transpose());
           continue;
         }
-        // the episode ended: an episodes.csv row, a seeded reset
+        // the episode ended: the hidden states of its agents zeroed (§B3), an episodes.csv row,
+        // a seeded reset
+        if (mappo.recurrent())
+          for (nn::MatrixMap hs : {buf.actor_hidden(t + 1), buf.critic_hidden(t + 1)})
+            hs.middleCols(Eigen::Index{e} * n, n).setZero();
         episodes_csv.Write(
             Join({std::to_string(state.step), std::to_string(state.episodes), Num(s.episode_return),
                   std::to_string(s.episode_length), r.terminated(e) ? "1" : "0"}));
@@ -436,10 +468,15 @@ TrainSummary RunMappoTraining(const TrainConfig& config, const TrainRunOptions& 
     if (stop) break;
 
     // The update.
-    mappo.Values(mappo.CriticInput(buf, num_steps), buf.values(num_steps));  // next_value
-    if (mnemo)
+    // next_value (recurrent: from critic-hidden[T] × mask[T])
+    if (mappo.recurrent())
+      mappo.Values(mappo.CriticInput(buf, num_steps), buf.critic_hidden(num_steps),
+                   buf.masks(num_steps), buf.values(num_steps), no_next_hidden);
+    else
+      mappo.Values(mappo.CriticInput(buf, num_steps), buf.values(num_steps));
+    if (mnemo)  // the old policy's logits at every rollout sample (recurrent: its stored states)
       mnemo->PrepareRollout(buf.rollout_obs(), buf.actions(), buf.log_probs(),
-                            mappo.Logits(buf.rollout_obs()), no_log_std, k);
+                            mappo.RolloutLogits(buf), no_log_std, k);
     const MappoUpdateStats u = mappo.Update(buf, update_rng, mnemo.get());
     if (mnemo) mnemo->Store();
     buf.AfterUpdate();

@@ -1,8 +1,8 @@
-// The multi-agent training loop behind `mnemo train --algo mappo [--mnemo]`: MAPPO's MLP variant
-// (agents/mappo/mappo.h) on a task of envs/mpe/ (mpe/simple_spread: the MAPPO authors' Spread), as
-// the authors' shared MPE runner runs it (specs/mpe-mappo.md §B3, §B9), with the run files,
-// checkpoints and exact resume of the other loops (trainer.h, on_policy_trainer.h). RunTraining
-// and EvaluateRun dispatch here for MAPPO.
+// The multi-agent training loop behind `mnemo train --algo mappo [--mnemo]`: MAPPO, the MLP variant
+// or (mappo.recurrent, rmappo) the GRU variant (agents/mappo/mappo.h), on a task of envs/mpe/
+// (mpe/simple_spread: the MAPPO authors' Spread), as the authors' shared MPE runner runs it
+// (specs/mpe-mappo.md §B3, §B9), with the run files, checkpoints and exact resume of the other
+// loops (trainer.h, on_policy_trainer.h). RunTraining and EvaluateRun dispatch here for MAPPO.
 //
 // Envs: E = mappo.n_rollout_threads copies of MakeMultiAgent(env_id) on a MultiAgentVectorEnv with
 // train.num_threads threads (bit-identical for any count). The loop starts every episode: when
@@ -16,6 +16,8 @@
 //   is done, mask[t+1] = 0 for its agents and slot t+1 holds the new episode's first
 //   observations (a done — the horizon's truncation — ends the episode without bootstrapping, as
 //   the authors' use_proper_time_limits = False: §B4);
+//   recurrent: actor and critic take one GRU step from the states stored in slot t (× mask[t])
+//   and write the new ones into slot t + 1, zeroed for the agents of a copy that is done (§B3);
 //   V[T] ← critic(share_obs[T]); [Mnemo-π: PrepareRollout over the T·E·N agent observations];
 //   MAPPO::Update; [Mnemo-π: Store]; slot T → slot 0 (§B3); the rows below.
 //
@@ -34,10 +36,11 @@
 // Checkpoints at iteration boundaries (after the first iteration at or past each multiple of
 // train.checkpoint_every, and after the last), written atomically: MAPPO (networks, Adams,
 // ValueNorm, update count), the Mnemo-π memory, the Rng streams, each copy's (seed, actions since,
-// partial return and length), slot 0 of the buffer (observations, share_obs, masks), the loop
-// counters and the CSV lengths. Resume replays each copy's actions from its seed, checks that the
-// replay reproduces the recorded observations bit for bit, restores the rest and truncates the
-// CSV files, so they then hold exactly an uninterrupted run's rows.
+// partial return and length), slot 0 of the buffer (observations, share_obs, masks; recurrent: the
+// actor's and critic's GRU states in flight), the loop counters and the CSV lengths. Resume replays
+// each copy's actions from its seed, checks that the replay reproduces the recorded observations
+// bit for bit, restores the rest and truncates the CSV files, so they then hold exactly an
+// uninterrupted run's rows.
 #pragma once
 
 #include <filesystem>
@@ -51,8 +54,9 @@ namespace mnemo::agents {
 // RunTraining for config.algo == kMappo.
 TrainSummary RunMappoTraining(const TrainConfig& config, const TrainRunOptions& run);
 
-// EvaluateRun for a MAPPO run: the checkpoint's shared actor, argmax per agent; an episode's
-// return is its summed mean-over-agents reward. `config` is the run's loaded config.yaml.
+// EvaluateRun for a MAPPO run: the checkpoint's shared actor, argmax per agent (recurrent: its GRU
+// state carried through the episode, zero at its start); an episode's return is its summed
+// mean-over-agents reward. `config` is the run's loaded config.yaml.
 LoadedRunEvaluation EvaluateMappoRun(const TrainConfig& config,
                                      const std::filesystem::path& run_dir,
                                      int episodes,

@@ -3,7 +3,8 @@
 // closed form of the returns (§B4, §B12) and the whole-buffer advantage standardisation (§B6),
 // the loss gradients (Huber + value clip, the clipped surrogate with entropy) against central
 // differences, one update improving the surrogate, the per-iteration step counts (§B12), no
-// allocation in an update, the recurrent variant's refusal, and save/load.
+// allocation in an update, option errors, and save/load (the recurrent variant:
+// mappo_recurrent_test.cc).
 #include "agents/mappo/mappo.h"
 
 #include <gtest/gtest.h>
@@ -337,17 +338,7 @@ TEST(MappoUpdate, UpdateDoesNotAllocateAfterWarmUp) {
   EXPECT_EQ(n, 0);
 }
 
-TEST(MappoOptions, RecurrentVariantAndBadValuesAreRefusedNamingTheField) {
-  MAPPOOptions o = MAPPOOptions::Spread();
-  o.recurrent = true;
-  try {
-    o.Validate();
-    FAIL() << "recurrent accepted";
-  } catch (const mnemo::InvalidArgument& e) {
-    EXPECT_NE(std::string(e.what()).find("mappo.recurrent"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("not yet"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("true"), std::string::npos) << e.what();
-  }
+TEST(MappoOptions, BadValuesAreRefusedNamingTheField) {
   MAPPOOptions bad = MAPPOOptions::Spread();
   bad.clip_param = 0.0;
   EXPECT_THROW(bad.Validate(), mnemo::InvalidArgument);

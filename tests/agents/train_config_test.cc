@@ -191,6 +191,7 @@ const std::map<std::string, std::string>& NonDefaultValues() {
       // mappo.* (agents/train/mappo_config_keys.h)
       {"mappo.preset", "config_defaults"},
       {"mappo.recurrent", "true"},
+      {"mappo.data_chunk_length", "5"},
       {"mappo.n_rollout_threads", "16"},
       {"mappo.episode_length", "50"},
       {"mappo.ppo_epoch", "4"},
@@ -462,6 +463,23 @@ TEST(TrainConfig, MinAtarConvOnAnEnvWithoutAGridIsRefusedWithTheConfig) {
   EXPECT_EQ(error.rfind("ppo.network: minatar_conv needs a 10x10xC grid observation", 0), 0u)
       << error;
   EXPECT_TRUE(Contains(error, "dimension 4")) << error;
+}
+
+TEST(TrainConfig, RmappoChunkLengthIsCheckedWithTheConfig) {
+  TrainConfig c;
+  c.algo = Algo::kMappo;
+  c.env_id = "mpe/simple_spread";  // 128 copies × 25 steps × 3 agents = 9,600 steps
+  c.total_steps = 1'000'000;
+  c.mappo.recurrent = true;
+  EXPECT_NO_THROW(c.Validate());  // chunks of 10: 960
+  c.mappo.data_chunk_length = 7;
+  const std::string error = ConfigErrorOf([&] { c.Validate(); });
+  EXPECT_EQ(error.rfind("mappo.data_chunk_length:", 0), 0u) << error;
+  EXPECT_TRUE(Contains(error, "7")) << error;
+  c.mappo.data_chunk_length = 10;
+  c.mappo.num_mini_batch = 961;  // more mini-batches than chunks
+  EXPECT_EQ(ConfigErrorOf([&] { c.Validate(); }).rfind("mappo.num_mini_batch: must be at most", 0),
+            0u);
 }
 
 TEST(TrainConfig, DiscreteAndUnknownEnvsAreRefused) {

@@ -1,7 +1,8 @@
 // `mnemo train --algo mappo` / `mnemo eval` on mpe/simple_spread, run as processes: a short run's
 // files and the spec's bound on the logged metric, exact resume after a real SIGKILL (with and
-// without Mnemo-π), identical results for any thread count, `mnemo eval` reproducing the run's own
-// final evaluation, and bad configurations refused before anything is written.
+// without Mnemo-π; the recurrent variant with Mnemo-π, and its evaluation), identical results for
+// any thread count, `mnemo eval` reproducing the run's own final evaluation, and bad configurations
+// refused before anything is written.
 #include <gtest/gtest.h>
 #include <signal.h>
 
@@ -31,7 +32,10 @@ fs::path MappoFreshDir(const std::string& name) {
 // A short run on top of the mpe/simple_spread preset: 8 copies × 25 steps (200 env steps per
 // iteration), 10 iterations, small networks and 2 epochs; checkpoints after the iterations at or
 // past multiples of 500 steps (600, 1000, 1600, 2000), evaluations every 800 steps.
-std::vector<std::string> MappoShortRun(bool mnemo, const fs::path& out, int threads = 2) {
+std::vector<std::string> MappoShortRun(bool mnemo,
+                                       const fs::path& out,
+                                       int threads = 2,
+                                       bool recurrent = false) {
   std::vector<std::string> args = {"train",
                                    "--algo",
                                    "mappo",
@@ -61,6 +65,15 @@ std::vector<std::string> MappoShortRun(bool mnemo, const fs::path& out, int thre
                                    "--out",
                                    out.string()};
   if (mnemo) args.push_back("--mnemo");
+  if (recurrent) {
+    // rmappo with rollouts of 20 steps (8 × 3 × 20 = 480 agent-steps, 48 chunks of 10; 12
+    // iterations of 160 env steps): the 25-step episodes do not end with the rollouts, so the
+    // GRU states in flight at a checkpoint are those of running episodes
+    for (const char* kv : {"mappo.recurrent=true", "mappo.episode_length=20"}) {
+      args.push_back("--set");
+      args.push_back(kv);
+    }
+  }
   return args;
 }
 
@@ -122,14 +135,18 @@ TEST(TrainMappo, WritesTheRunFilesAndTheMetricRespectsTheSpreadBound) {
   EXPECT_TRUE(fs::exists(out / "checkpoints"));
 }
 
-void ExpectMappoResumeAfterKillIsExact(bool mnemo, int kill_step, const std::string& name) {
+void ExpectMappoResumeAfterKillIsExact(bool mnemo,
+                                       int kill_step,
+                                       const std::string& name,
+                                       bool recurrent = false) {
   const fs::path reference = MappoFreshDir(name + "_reference");
   const fs::path killed = MappoFreshDir(name + "_killed");
-  const RunResult full = RunMnemo(MappoShortRun(mnemo, reference), RunOptions().Timeout(120));
+  const RunResult full =
+      RunMnemo(MappoShortRun(mnemo, reference, 2, recurrent), RunOptions().Timeout(120));
   ASSERT_TRUE(full.Exited() && full.exit_code == 0) << full.Describe() << full.err;
   RunOptions kill = RunOptions().Timeout(120);
   kill.Env("MNEMO_TRAIN_SIGKILL_AT_STEP", std::to_string(kill_step));
-  const RunResult first = RunMnemo(MappoShortRun(mnemo, killed), kill);
+  const RunResult first = RunMnemo(MappoShortRun(mnemo, killed, 2, recurrent), kill);
   ASSERT_EQ(first.signal, SIGKILL) << first.Describe() << first.err;
   ASSERT_TRUE(fs::exists(killed / "checkpoints")) << "no checkpoint before the kill";
   const RunResult resumed =
@@ -149,6 +166,26 @@ TEST(TrainMappo, WithMnemoResumesExactlyAfterSigkill) {
   MNEMO_REQUIRE_MNEMO_BINARY();
   // right after iteration 7's rows (1400), with the memory filled since iteration 1
   ExpectMappoResumeAfterKillIsExact(true, 1400, "mnemo");
+}
+
+TEST(TrainMappo, RecurrentWithMnemoResumesExactlyAfterSigkill) {
+  MNEMO_REQUIRE_MNEMO_BINARY();
+  // rmappo + Mnemo-π: killed inside iteration 8 (1120 < 1208 < 1280); the checkpoint after
+  // iteration 7 (1120) carries the actor's and critic's GRU states of episodes 20 steps old
+  ExpectMappoResumeAfterKillIsExact(true, 1208, "recurrent", true);
+  // `mnemo eval` runs the recurrent policy with its state carried: the run's last evaluation
+  const fs::path out =
+      fs::path(::testing::TempDir()) / "mnemo_train_mappo_test_recurrent_reference";
+  const RunResult e = RunMnemo({"eval", out.string(), "--episodes", "2"}, RunOptions().Timeout(60));
+  ASSERT_TRUE(e.Exited() && e.exit_code == 0) << e.Describe() << e.err;
+  const auto eval = MappoCsvRows(ReadFile((out / "eval.csv").string()));
+  ASSERT_EQ(eval.back()[0], "1920");
+  std::smatch m;
+  static const std::regex re("mean return (-?[0-9.e+-]+)");
+  ASSERT_TRUE(std::regex_search(e.out, m, re)) << e.out;
+  EXPECT_NEAR(std::stod(m[1].str()), std::stod(eval.back()[1]), 0.0051) << e.out;
+  const std::string config = ReadFile((out / "config.yaml").string());
+  EXPECT_NE(config.find("recurrent: true"), std::string::npos) << config;
 }
 
 TEST(TrainMappo, RunsAreIdenticalForAnyThreadCount) {
@@ -201,10 +238,13 @@ TEST(TrainMappo, BadConfigurationsAreRefusedBeforeTraining) {
                      "CartPole-v1", out);
   ExpectMappoRefused({"train", "--algo", "ppo", "--env", "mpe/simple_spread", "--out", o},
                      "--algo mappo", out);
-  // the recurrent variant is not built yet
+  // rmappo: 9600 steps are not cut into chunks of 7
   ExpectMappoRefused({"train", "--algo", "mappo", "--env", "mpe/simple_spread", "--set",
-                      "mappo.recurrent=true", "--out", o},
-                     "mappo.recurrent", out);
+                      "mappo.recurrent=true", "--set", "mappo.data_chunk_length=7", "--out", o},
+                     "mappo.data_chunk_length", out);
+  ExpectMappoRefused({"train", "--algo", "mappo", "--env", "mpe/simple_spread", "--set",
+                      "mappo.recurrent=true", "--set", "mappo.data_chunk_length=0", "--out", o},
+                     "(got 0)", out);
   // 25 × 128 × 3 = 9600 rows: 7 mini-batches do not divide them
   ExpectMappoRefused({"train", "--algo", "mappo", "--env", "mpe/simple_spread", "--set",
                       "mappo.num_mini_batch=7", "--out", o},
