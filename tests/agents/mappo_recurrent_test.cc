@@ -18,6 +18,7 @@
 #include "core/errors.h"
 #include "core/rng.h"
 #include "tests/agents/allocation_counting.h"
+#include "tests/agents/mappo_fill.h"
 #include "tests/support/testing.h"
 
 namespace {
@@ -47,13 +48,8 @@ MAPPOOptions RmappoOptions(int envs, int steps, int hidden, int chunk) {
 void RmappoFillRollout(MAPPO& mappo, MappoBuffer& buf, Rng& rng) {
   const int n = buf.num_agents(), e = buf.num_envs(), d = mappo.obs_dim();
   for (int t = 0; t <= buf.num_steps(); ++t) {
+    ::mnemo::agents::testing::MappoFillObservations(buf, d, t, rng);
     auto obs = buf.obs(t);
-    for (int c = 0; c < obs.cols(); ++c)
-      for (int k = 0; k < d; ++k) obs(k, c) = static_cast<float>(rng.Normal());
-    auto share = buf.share_obs(t);
-    for (int env = 0; env < e; ++env)
-      for (int i = 0; i < n; ++i)
-        for (int j = 0; j < n; ++j) share.block(j * d, env * n + i, d, 1) = obs.col(env * n + j);
     if (t == buf.num_steps()) {
       Eigen::MatrixXf none(mappo.hidden_size(), 0);
       mappo.Values(buf.share_obs(t), buf.critic_hidden(t), buf.masks(t), buf.values(t), none);

@@ -20,6 +20,7 @@
 #include "core/errors.h"
 #include "core/rng.h"
 #include "tests/agents/allocation_counting.h"
+#include "tests/agents/mappo_fill.h"
 
 namespace {
 
@@ -41,15 +42,10 @@ MAPPOOptions MappoTinyOptions(int envs, int steps, int hidden) {
 // Fills a buffer as a rollout would: random observations (share_obs = the env's agents' obs
 // concatenated), the policy's sampled actions and log-probs, the critic's values, random rewards.
 void MappoFillRollout(MAPPO& mappo, MappoBuffer& buf, Rng& rng) {
-  const int n = buf.num_agents(), e = buf.num_envs(), d = mappo.obs_dim();
+  const int d = mappo.obs_dim();
   for (int t = 0; t <= buf.num_steps(); ++t) {
+    ::mnemo::agents::testing::MappoFillObservations(buf, d, t, rng);
     auto obs = buf.obs(t);
-    for (int c = 0; c < obs.cols(); ++c)
-      for (int k = 0; k < d; ++k) obs(k, c) = static_cast<float>(rng.Normal());
-    auto share = buf.share_obs(t);
-    for (int env = 0; env < e; ++env)
-      for (int i = 0; i < n; ++i)
-        for (int j = 0; j < n; ++j) share.block(j * d, env * n + i, d, 1) = obs.col(env * n + j);
     mappo.Values(buf.share_obs(t), buf.values(t));
     if (t < buf.num_steps()) {
       mappo.Act(buf.obs(t), rng, buf.actions(t), buf.log_probs(t));
