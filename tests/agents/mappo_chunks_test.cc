@@ -215,8 +215,9 @@ TEST(MappoChunks, ShuffleGivesAFreshPermutationPerEpoch) {
   Rng same(5);
   ShuffleChunks(l, 1, same, again);  // same seed, same permutation
   EXPECT_EQ(again, order);
-  if (mnemo::testing::kAllocationCountingAvailable)
+  if (mnemo::testing::kAllocationCountingAvailable) {
     EXPECT_EQ(mnemo::testing::CountAllocations([&] { ShuffleChunks(l, 1, rng, order); }), 0);
+  }
   ExpectThrowsNaming([&] { ShuffleChunks(l, 0, rng, order); }, "num_mini_batch", "got 0");
   ExpectThrowsNaming([&] { ChunkMiniBatchSize(l, 961); }, "num_mini_batch", "got 961");
 }
