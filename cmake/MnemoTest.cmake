@@ -56,10 +56,12 @@ endfunction()
 # per test, which also shows that no test depends on another's leftovers.
 option(MNEMO_TEST_SHARDS "One ctest entry per GoogleTest shard instead of per test (sanitizer passes)" OFF)
 
-# mnemo_test_shards(exe SHARDS n LABEL label [ENV K=V...] [SUFFIX s] [FILTER gtest-filter])
-# Entries "<exe><s>/shard:<i>of<n>"; a shard's ceiling is 900 s (it runs many tests).
+# mnemo_test_shards(exe SHARDS n LABEL label [ENV K=V...] [SUFFIX s] [FILTER gtest-filter]
+#                   [SKIP_REGEX re])
+# Entries "<exe><s>/shard:<i>of<n>"; a shard's ceiling is 900 s (it runs many tests). SKIP_REGEX
+# reports a shard whose output matches as skipped (the GEMM paths a CPU lacks).
 function(mnemo_test_shards name)
-  cmake_parse_arguments(ARG "" "SHARDS;LABEL;SUFFIX;FILTER" "ENV" ${ARGN})
+  cmake_parse_arguments(ARG "" "SHARDS;LABEL;SUFFIX;FILTER;SKIP_REGEX" "ENV" ${ARGN})
   if(NOT ARG_SHARDS GREATER 0)
     set(ARG_SHARDS 1)
   endif()
@@ -72,7 +74,10 @@ function(mnemo_test_shards name)
     add_test(NAME ${_test} COMMAND ${name} --gtest_brief=1 --gtest_filter=${ARG_FILTER})
     set(_env "GTEST_TOTAL_SHARDS=${ARG_SHARDS}" "GTEST_SHARD_INDEX=${_i}" ${ARG_ENV})
     set_tests_properties(${_test} PROPERTIES LABELS "${ARG_LABEL}" TIMEOUT 900
-      ENVIRONMENT "${_env}" SKIP_REGULAR_EXPRESSION "MNEMO_GEMM: this CPU")
+      ENVIRONMENT "${_env}")
+    if(ARG_SKIP_REGEX)
+      set_tests_properties(${_test} PROPERTIES SKIP_REGULAR_EXPRESSION "${ARG_SKIP_REGEX}")
+    endif()
   endforeach()
 endfunction()
 

@@ -88,12 +88,13 @@ set(_gemm_paths eigen avx2 avx512)
 set(_gemm_filter "*")
 if(NOT MNEMO_SANITIZE STREQUAL "OFF")
   set(_gemm_paths eigen avx2)
-  set(_gemm_filter "Gemm*:Mlp*:ConvMlp*:Conv2d*:Gru*:LayerNorm*:TD3*:DDPG*:PPO*:Mappo*")
+  set(_gemm_filter "Gemm*:Mlp*:ConvMlp*:Conv2d*:Gru*:LayerNorm*:TD3*:DDPG*:PPO*:Mappo*:Rmappo*")
 endif()
 foreach(_gemm_path IN LISTS _gemm_paths)
   if(MNEMO_TEST_SHARDS)
     mnemo_test_shards(tests_agents SHARDS 3 LABEL agents SUFFIX "/gemm:${_gemm_path}"
-                      FILTER "${_gemm_filter}" ENV "MNEMO_GEMM=${_gemm_path}")
+                      FILTER "${_gemm_filter}" ENV "MNEMO_GEMM=${_gemm_path}"
+                      SKIP_REGEX "MNEMO_GEMM: this CPU")
   else()
     gtest_discover_tests(tests_agents TEST_SUFFIX "/gemm:${_gemm_path}" DISCOVERY_TIMEOUT 120
       TEST_FILTER "${_gemm_filter}"

@@ -116,6 +116,24 @@ void MAPPOOptions::Validate(std::string_view field) const {
   RequireNonNegative(critic_output_gain, f + ".critic_output_gain");
 }
 
+void MAPPOOptions::ValidateBatching(int num_agents, std::string_view field) const {
+  const std::string f(field);
+  if (recurrent) {
+    const ChunkLayout layout = chunk_layout(num_agents);
+    layout.Validate(field);  // names <field>.data_chunk_length
+    if (num_mini_batch > layout.num_chunks())
+      ThrowInvalid(f + ".num_mini_batch",
+                   fmt::format("must be at most the number of chunks, episode_length × "
+                               "n_rollout_threads × agents / data_chunk_length = {} (got {})",
+                               layout.num_chunks(), num_mini_batch));
+  } else if (batch_size(num_agents) % num_mini_batch != 0) {
+    ThrowInvalid(
+        f + ".num_mini_batch",
+        fmt::format("must divide episode_length × n_rollout_threads × agents = {} (got {})",
+                    batch_size(num_agents), num_mini_batch));
+  }
+}
+
 // ---- the buffer --------------------------------------------------------------------------------
 
 MappoBuffer::MappoBuffer(int episode_length,
@@ -174,24 +192,15 @@ MAPPO::MAPPO(int obs_dim,
       critic_adam_(critic_.num_params(), options_.critic_optimizer),
       value_norm_(options_.value_norm) {
   batch_ = options_.batch_size(num_agents_);
+  options_.ValidateBatching(num_agents_);
   if (options_.recurrent) {
-    // B7: chunks of L steps in (thread, agent, time) order; names mappo.data_chunk_length
-    layout_ = ChunkLayout{options_.n_rollout_threads, num_agents_, options_.episode_length,
-                          options_.data_chunk_length};
-    layout_.Validate("mappo");
-    if (options_.num_mini_batch > layout_.num_chunks())
-      ThrowInvalid("mappo.num_mini_batch",
-                   fmt::format("must be at most the number of chunks, episode_length × "
-                               "n_rollout_threads × agents / data_chunk_length = {} (got {})",
-                               layout_.num_chunks(), options_.num_mini_batch));
+    // B7: chunks of L steps in (thread, agent, time) order
+    layout_ = options_.chunk_layout(num_agents_);
     chunks_per_minibatch_ = static_cast<int>(ChunkMiniBatchSize(layout_, options_.num_mini_batch));
     minibatch_ = chunks_per_minibatch_ * options_.data_chunk_length;
-  } else if (batch_ % options_.num_mini_batch != 0)
-    ThrowInvalid(
-        "mappo.num_mini_batch",
-        fmt::format("must divide episode_length × n_rollout_threads × agents = {} (got {})", batch_,
-                    options_.num_mini_batch));
-  if (!options_.recurrent) minibatch_ = batch_ / options_.num_mini_batch;
+  } else {
+    minibatch_ = batch_ / options_.num_mini_batch;
+  }
   // rMAPPOPolicy builds the actor, then the critic; hidden gain from the activation (§B2).
   const double gain = ActivationGain(options_.activation);
   actor_.InitOrthogonal(gain, options_.actor_output_gain, init_rng);
@@ -438,6 +447,13 @@ void MAPPO::GatherChunks(const MappoBuffer& buffer, std::span<const int> chunks)
           layout_.RolloutColumn(layout_.FlatStart(chunks[static_cast<std::size_t>(c)]) + s));
 }
 
+void MAPPO::GatherMinibatch(const MappoBuffer& buffer, std::span<const int> indices) {
+  if (options_.recurrent)
+    GatherChunks(buffer, indices);
+  else
+    Gather(buffer, indices);
+}
+
 std::span<const int> MAPPO::SampleIndices(std::span<const int> indices) const {
   if (!options_.recurrent) return indices;
   return {mb_columns_.data(), mb_columns_.size()};
@@ -567,10 +583,7 @@ MAPPO::MinibatchResult MAPPO::ComputeMinibatchGradients(
                              options_.recurrent ? "chunks" : "indices", minibatch_, indices.size(),
                              targets.rows(), targets.cols()));
   MinibatchResult r;
-  if (options_.recurrent)
-    GatherChunks(buffer, indices);
-  else
-    Gather(buffer, indices);
+  GatherMinibatch(buffer, indices);
   ActorGradient(SampleIndices(indices), anchor, epoch, minibatch, r);
   CriticGradient(targets, r);
   return r;
@@ -582,10 +595,7 @@ MAPPO::MinibatchResult MAPPO::MinibatchStep(const MappoBuffer& buffer,
                                             int epoch,
                                             int minibatch) {
   MinibatchResult r;
-  if (options_.recurrent)
-    GatherChunks(buffer, indices);
-  else
-    Gather(buffer, indices);
+  GatherMinibatch(buffer, indices);
   // 1. the actor: gradient, clip, Adam step
   ActorGradient(SampleIndices(indices), anchor, epoch, minibatch, r);
   r.actor_grad_norm = ClipNorm(actor_, options_.max_grad_norm);

@@ -107,7 +107,7 @@ struct MAPPOOptions {
   // data_chunk_length steps (chunks.h, B7; see "Recurrent" at the top). Off by default here:
   // Spread() is the MLP variant (`mappo`); the `rmappo` preset (presets/mappo.yaml) turns it on.
   bool recurrent = false;
-  int data_chunk_length = 10;  // L >= 1, divides T·E·N (checked by MAPPO's constructor)
+  int data_chunk_length = 10;  // L >= 1, divides T·E·N (ValidateBatching)
 
   // The authors' Spread script train_mpe_spread.sh at OP HEAD, MLP variant (B1 `mappo`): the
   // member defaults above. Deviations recorded (B11 choices): Tanh (the script's flags), MLP
@@ -120,9 +120,16 @@ struct MAPPOOptions {
   static MAPPOOptions ConfigDefaults();
 
   int batch_size(int num_agents) const { return episode_length * n_rollout_threads * num_agents; }
-  // InvalidArgument("<field>.<member>: … (got …)"); the divisibility of the batch is checked by
-  // MAPPO's constructor, which knows N.
+  // The recurrent variant's chunks of data_chunk_length steps for N agents (B7).
+  ChunkLayout chunk_layout(int num_agents) const {
+    return ChunkLayout{n_rollout_threads, num_agents, episode_length, data_chunk_length};
+  }
+  // InvalidArgument("<field>.<member>: … (got …)"); what depends on N is ValidateBatching's.
   void Validate(std::string_view field = "mappo") const;
+  // The mini-batches against the batch of N agents: the MLP's num_mini_batch divides T·E·N;
+  // rmappo's data_chunk_length divides it and num_mini_batch is at most the chunk count.
+  // InvalidArgument naming the field. MAPPO's constructor and TrainConfig::Validate call it.
+  void ValidateBatching(int num_agents, std::string_view field = "mappo") const;
 };
 
 // The rollout (see the top): column-major matrices, one column per (t, e, i).
@@ -320,6 +327,8 @@ class MAPPO {
   // Recurrent: the chunk-major samples of `chunks`, their initial states, masks and the rollout
   // columns (into mb_columns_).
   void GatherChunks(const MappoBuffer& buffer, std::span<const int> chunks);
+  // Gather (MLP: sample indices) or GatherChunks (recurrent: chunk indices).
+  void GatherMinibatch(const MappoBuffer& buffer, std::span<const int> indices);
   // The mini-batch step's samples (what the anchor's indices are).
   std::span<const int> SampleIndices(std::span<const int> indices) const;
   // The actor's part of a mini-batch (gathered) into actor().grads(); the losses into `r`.

@@ -4,7 +4,6 @@
 #include <cstdlib>
 #include <set>
 
-#include "agents/mappo/chunks.h"
 #include "agents/nn/layers.h"
 #include "agents/ppo/ppo.h"
 #include "agents/train/config_values.h"
@@ -339,25 +338,7 @@ void ValidateMultiAgentEnv(const TrainConfig& c) {
                    "observation and action spaces (got " +
                        c.env_id + ")");
   }
-  if (c.mappo.recurrent) {
-    // rmappo's mini-batches are chunks of data_chunk_length steps (spec B7), as MAPPO builds them
-    const ChunkLayout layout{c.mappo.n_rollout_threads, env->num_agents(), c.mappo.episode_length,
-                             c.mappo.data_chunk_length};
-    layout.Validate("mappo");
-    if (c.mappo.num_mini_batch > layout.num_chunks())
-      ThrowInvalid("mappo.num_mini_batch",
-                   "must be at most the number of chunks, episode_length × n_rollout_threads × "
-                   "agents / data_chunk_length = " +
-                       std::to_string(layout.num_chunks()) + " (got " +
-                       std::to_string(c.mappo.num_mini_batch) + ")");
-    return;
-  }
-  const std::int64_t batch = c.mappo.batch_size(env->num_agents());
-  if (batch % c.mappo.num_mini_batch != 0)
-    ThrowInvalid(
-        "mappo.num_mini_batch",
-        "must divide episode_length × n_rollout_threads × agents = " + std::to_string(batch) +
-            " (got " + std::to_string(c.mappo.num_mini_batch) + ")");
+  c.mappo.ValidateBatching(env->num_agents());
 }
 
 void ValidateEnv(const TrainConfig& c) {

@@ -23,8 +23,12 @@ using mnemo::clitest::RunMnemo;
 using mnemo::clitest::RunOptions;
 using mnemo::clitest::RunResult;
 
+fs::path MappoDir(const std::string& name) {
+  return fs::path(::testing::TempDir()) / ("mnemo_train_mappo_test_" + name);
+}
+
 fs::path MappoFreshDir(const std::string& name) {
-  const fs::path dir = fs::path(::testing::TempDir()) / ("mnemo_train_mappo_test_" + name);
+  const fs::path dir = MappoDir(name);
   fs::remove_all(dir);
   return dir;
 }
@@ -174,8 +178,7 @@ TEST(TrainMappo, RecurrentWithMnemoResumesExactlyAfterSigkill) {
   // iteration 7 (1120) carries the actor's and critic's GRU states of episodes 20 steps old
   ExpectMappoResumeAfterKillIsExact(true, 1208, "recurrent", true);
   // `mnemo eval` runs the recurrent policy with its state carried: the run's last evaluation
-  const fs::path out =
-      fs::path(::testing::TempDir()) / "mnemo_train_mappo_test_recurrent_reference";
+  const fs::path out = MappoDir("recurrent_reference");  // the uninterrupted run above
   const RunResult e = RunMnemo({"eval", out.string(), "--episodes", "2"}, RunOptions().Timeout(60));
   ASSERT_TRUE(e.Exited() && e.exit_code == 0) << e.Describe() << e.err;
   const auto eval = MappoCsvRows(ReadFile((out / "eval.csv").string()));
